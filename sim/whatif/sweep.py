@@ -1,0 +1,125 @@
+"""Sweeps: many variants of one baseline, expanded from a grid or a list, run as one batch.
+
+A sweep is ``{"grid": {"<variation>[.<joint>]": [values…], …}}`` (every combination) or
+``{"list": [<variations>, …]}``, optionally with ``"objective"`` (API contract).  Each variant is laid
+over the request's own ``variations`` (the sweep's entries win) and validated like a single request.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+from typing import Any, Mapping, Sequence
+
+from .variations import BOUNDS, VariationError, validate_variations
+
+#: The most variants one request may ask for.
+MAX_VARIANTS = 5000
+#: Objectives a sweep or an optimisation can rank by (metric names of the contract).
+OBJECTIVES = ("flight_time_s", "jump_height_m", "horizontal_distance_m", "revolutions")
+
+
+class SweepTooLarge(ValueError):
+    """A sweep that would expand to more than ``MAX_VARIANTS`` variants."""
+
+    def __init__(self, count: int, limit: int = MAX_VARIANTS):
+        super().__init__(f"sweep: the grid gives {count} variants, more than the limit of {limit}; "
+                         f"use fewer values per parameter or split it into several requests")
+        self.count = count
+        self.limit = limit
+
+
+def _nested(path: str, value: Any) -> dict[str, Any]:
+    """``"thrust_scale.knee", 1.2`` → ``{"thrust_scale": {"knee": 1.2}}``."""
+    name, _, key = path.partition(".")
+    if name not in BOUNDS:
+        raise VariationError(f"sweep.grid.{path}", f"unknown variation {name!r}; known: "
+                                                   f"{', '.join(sorted(BOUNDS))}")
+    if BOUNDS[name].keyed and not key:
+        raise VariationError(f"sweep.grid.{path}", f"{name} is given per joint: write "
+                                                   f"'{name}.<joint>', e.g. '{name}.knee'")
+    if not BOUNDS[name].keyed and key:
+        raise VariationError(f"sweep.grid.{path}", f"{name} is a single number, not per joint")
+    return {name: {key: value}} if key else {name: value}
+
+
+def merged(base: Mapping[str, Any] | None, over: Mapping[str, Any]) -> dict[str, Any]:
+    """Variations ``over`` laid over ``base``: per-joint mappings merged key by key."""
+    out: dict[str, Any] = {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in (base or {}).items()}
+    for k, v in over.items():
+        if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
+            out[k].update(v)
+        else:
+            out[k] = dict(v) if isinstance(v, Mapping) else v
+    return out
+
+
+def sweep_size(sweep: Mapping[str, Any]) -> int:
+    """How many variants a sweep expands to (counted, not expanded)."""
+    if "grid" in sweep:
+        grid = sweep["grid"]
+        if not isinstance(grid, Mapping) or not grid:
+            raise VariationError("sweep.grid", "must be a non-empty object of parameter: [values]")
+        for path, values in grid.items():
+            if not isinstance(values, Sequence) or isinstance(values, str) or not values:
+                raise VariationError(f"sweep.grid.{path}", "must be a non-empty list of values")
+        return math.prod(len(v) for v in grid.values())
+    if "list" in sweep:
+        lst = sweep["list"]
+        if not isinstance(lst, Sequence) or isinstance(lst, str) or not lst:
+            raise VariationError("sweep.list", "must be a non-empty list of variations")
+        return len(lst)
+    raise VariationError("sweep", "needs either 'grid' (every combination) or 'list' (given variants)")
+
+
+def expand_sweep(sweep: Mapping[str, Any], *, base: Mapping[str, Any] | None = None, model: str,
+                 duration_s: float, joints: Sequence[str] = (), segments: Sequence[str] = (),
+                 max_variants: int = MAX_VARIANTS) -> list[tuple[dict[str, Any], dict[str, Any]]]:
+    """Every variant of a sweep as ``(requested, validated)`` pairs, in grid order.
+
+    ``requested`` is the variant as the client wrote it (for the result table); ``validated`` the
+    full variations (``base`` merged in) checked and with neutral entries dropped.
+    Raises SweepTooLarge above ``max_variants`` (before expanding) and VariationError for a bad entry.
+    """
+    if not isinstance(sweep, Mapping):
+        raise VariationError("sweep", "must be an object with 'grid' or 'list'")
+    objective = sweep.get("objective")
+    if objective is not None and objective not in OBJECTIVES:
+        raise VariationError("sweep.objective", f"must be one of {', '.join(OBJECTIVES)}")
+    n = sweep_size(sweep)
+    if n > max_variants:
+        raise SweepTooLarge(n, max_variants)
+    if "grid" in sweep:
+        paths = list(sweep["grid"])
+        requested = []
+        for combo in itertools.product(*(sweep["grid"][p] for p in paths)):
+            v: dict[str, Any] = {}
+            for p, x in zip(paths, combo):
+                v = merged(v, _nested(p, x))
+            requested.append(v)
+    else:
+        requested = [dict(v) if isinstance(v, Mapping) else v for v in sweep["list"]]
+    out = []
+    for i, req in enumerate(requested):
+        if not isinstance(req, Mapping):
+            raise VariationError(f"sweep.list[{i}]", "must be an object of variations")
+        try:
+            valid = validate_variations(merged(base, req), model=model, duration_s=duration_s,
+                                        joints=joints, segments=segments)
+        except VariationError as e:
+            raise VariationError(f"sweep variant {i}: {e.field}", e.message) from None
+        out.append((req, valid))
+    return out
+
+
+def best_rows(rows: Sequence[Mapping[str, Any]], objectives: Sequence[str] = OBJECTIVES
+              ) -> dict[str, dict[str, Any]]:
+    """The row with the largest value of each objective: ``{objective: {"index", "value",
+    "variations"}}``; objectives no row has a finite value for are left out."""
+    best: dict[str, dict[str, Any]] = {}
+    for obj in objectives:
+        scored = [(r["metrics"].get(obj), i) for i, r in enumerate(rows)]
+        scored = [(v, i) for v, i in scored if isinstance(v, (int, float)) and math.isfinite(v)]
+        if scored:
+            v, i = max(scored, key=lambda s: (s[0], -s[1]))
+            best[obj] = {"index": i, "value": float(v), "variations": rows[i]["variations"]}
+    return best

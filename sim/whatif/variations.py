@@ -1,0 +1,176 @@
+"""What-if variations: the names coaches think in, their physical bounds and their validation.
+
+The list follows Cole et al. (skating paper, "Application to figure skating"): what a coach should
+watch on a take-off is (1) the horizontal velocity entering the jump, (2) the body position at
+take-off, (3) the time the take-off takes, (4) the position of the free leg relative to the body's
+vertical axis, (5) the instant the free leg and arms stop (passing their momentum to the body), (6)
+the hip position throughout — plus the thrust of each joint and the timing of each joint's action.
+
+Names and units are the API contract's (``variations`` of ``POST /api/v1/simulations``):
+
+==============================  ===========================================  =========  ==========
+name                            meaning                                      neutral    bounds
+==============================  ===========================================  =========  ==========
+``approach_speed_scale``        × horizontal CoM velocity at the start       1          0.5 … 1.5
+``thrust_scale``                {joint: ×} the joint's muscle moment         1          0 … 1.5
+``takeoff_posture_deg``         {joint or segment: °} offset of the pose     0          -30 … 30
+``takeoff_duration_scale``      × duration of the take-off drive             1          0.5 … 1.5
+``timing_shift_s``              {joint: s} the joint's drive later (+)       0          -0.1 … 0.1
+``free_leg_angle_deg``          ° free thigh forward of the trunk axis (+)   0          -45 … 45
+``arm_stop_time_s``             s after the start when arms and free leg     none       0 … duration
+                                stop moving relative to the trunk
+==============================  ===========================================  =========  ==========
+
+``skater3d`` also takes ``takeoff_vertical_velocity_m_s`` (0.5 … 5 m/s), ``takeoff_angular_momentum_scale``
+(×, 0.5 … 1.5), ``pull_in_time_s`` and ``open_time_s`` (0 … duration) and ``pull_in_tightness``
+(0 arms out … 1 tightest).
+
+Validation returns the variations with every neutral entry dropped, so that "absent" and "neutral"
+are the same request and give the baseline bit for bit.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+#: Models whose variations are applied by this package (2-D); ``skater3d`` goes to sim.skater3d.
+MODELS_2D = ("hominoid6", "segments12")
+
+
+class VariationError(ValueError):
+    """A variation that is unknown, malformed or out of its physical range.
+
+    ``field`` is the dotted path of the offending entry (``variations.thrust_scale.knee``).
+    """
+
+    def __init__(self, field: str, message: str):
+        super().__init__(f"{field}: {message}")
+        self.field = field
+        self.message = message
+
+
+@dataclass(frozen=True)
+class Bound:
+    """One variation: its unit, neutral value, bounds and whether it is given per joint/segment.
+
+    ``keyed``: ``None`` for a plain number, ``"joint"`` or ``"joint_or_segment"`` for a mapping.
+    ``high_is_duration``: the upper bound is the simulation's duration (times after the start).
+    ``neutral``: the value that leaves the baseline unchanged (``None``: only absence does).
+    """
+
+    name: str
+    low: float
+    high: float
+    neutral: float | None
+    unit: str
+    meaning: str
+    keyed: str | None = None
+    high_is_duration: bool = False
+    models: tuple[str, ...] = ("hominoid6", "segments12", "skater3d")
+
+    def high_for(self, duration_s: float) -> float:
+        return duration_s if self.high_is_duration else self.high
+
+
+_ALL = ("hominoid6", "segments12", "skater3d")
+BOUNDS: dict[str, Bound] = {b.name: b for b in (
+    Bound("approach_speed_scale", 0.5, 1.5, 1.0, "×", "horizontal velocity at the start"),
+    Bound("thrust_scale", 0.0, 1.5, 1.0, "×", "muscle moment of a joint", keyed="joint"),
+    Bound("takeoff_posture_deg", -30.0, 30.0, 0.0, "°",
+          "offset of a joint angle or segment angle at the start (and of its target curve)",
+          keyed="joint_or_segment"),
+    Bound("takeoff_duration_scale", 0.5, 1.5, 1.0, "×", "duration of the take-off"),
+    Bound("timing_shift_s", -0.1, 0.1, 0.0, "s", "a joint's action later (+) or earlier (-)",
+          keyed="joint"),
+    Bound("free_leg_angle_deg", -45.0, 45.0, 0.0, "°",
+          "free thigh rotated forward (+) about the hip, relative to the body's vertical axis",
+          models=("segments12", "skater3d")),
+    Bound("arm_stop_time_s", 0.0, math.inf, None, "s",
+          "time after the start when arms and free leg stop moving relative to the trunk",
+          high_is_duration=True),
+    Bound("takeoff_vertical_velocity_m_s", 0.5, 5.0, None, "m/s", "vertical CoM velocity at take-off",
+          models=("skater3d",)),
+    Bound("takeoff_angular_momentum_scale", 0.5, 1.5, 1.0, "×", "angular momentum at take-off",
+          models=("skater3d",)),
+    Bound("pull_in_time_s", 0.0, math.inf, None, "s", "time after take-off when the arms pull in",
+          high_is_duration=True, models=("skater3d",)),
+    Bound("pull_in_tightness", 0.0, 1.0, None, "", "0 arms out … 1 tightest", models=("skater3d",)),
+    Bound("open_time_s", 0.0, math.inf, None, "s", "time after take-off when the arms open",
+          high_is_duration=True, models=("skater3d",)),
+)}
+
+
+def allowed_range(name: str, duration_s: float) -> str:
+    """The range of a variation in words: ``"0.5 to 1.5 ×"``."""
+    b = BOUNDS[name]
+    unit = f" {b.unit}" if b.unit else ""
+    return f"{b.low:g} to {b.high_for(duration_s):g}{unit}"
+
+
+def _number(field: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise VariationError(field, f"must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise VariationError(field, f"must be a finite number, got {value!r}")
+    return v
+
+
+def _checked(b: Bound, field: str, value: Any, duration_s: float) -> float:
+    v = _number(field, value)
+    high = b.high_for(duration_s)
+    if not b.low <= v <= high:
+        raise VariationError(field, f"{v:g} is out of range: {b.meaning} must be within "
+                                    f"{allowed_range(b.name, duration_s)}")
+    return v
+
+
+def validate_variations(variations: Mapping[str, Any] | None, *, model: str, duration_s: float,
+                        joints: Sequence[str] = (), segments: Sequence[str] = ()) -> dict[str, Any]:
+    """The variations checked against the model and their bounds, neutral entries dropped.
+
+    model: ``hominoid6``, ``segments12`` or ``skater3d``.
+    duration_s: the simulation's duration (s), the upper bound of times after the start.
+    joints, segments: the model's joint and segment names (keys of the per-joint variations).
+    Raises VariationError naming the entry and its allowed range.
+    """
+    if variations is None:
+        return {}
+    if not isinstance(variations, Mapping):
+        raise VariationError("variations", "must be an object of variation names to values")
+    out: dict[str, Any] = {}
+    for name, value in variations.items():
+        field = f"variations.{name}"
+        b = BOUNDS.get(name)
+        if b is None or model not in b.models:
+            known = sorted(k for k, bb in BOUNDS.items() if model in bb.models)
+            why = "unknown variation" if b is None else f"not available for model {model!r}"
+            raise VariationError(field, f"{why}; the variations of {model} are {', '.join(known)}")
+        if value is None:
+            continue
+        if b.keyed is None:
+            v = _checked(b, field, value, duration_s)
+            if v != b.neutral:
+                out[name] = v
+            continue
+        if not isinstance(value, Mapping):
+            raise VariationError(field, f"must be an object {{<{b.keyed.replace('_', ' ')}>: value}}")
+        allowed = list(joints) + (list(segments) if b.keyed == "joint_or_segment" else [])
+        entries: dict[str, float] = {}
+        for key, sub in value.items():
+            sub_field = f"{field}.{key}"
+            if allowed and key not in allowed:
+                raise VariationError(sub_field, f"{key!r} is not a {b.keyed.replace('_', ' ')} of "
+                                                f"{model}; choose from {', '.join(allowed)}")
+            v = _checked(b, sub_field, sub, duration_s)
+            if v != b.neutral:
+                entries[key] = v
+        if entries:
+            out[name] = entries
+    return out
+
+
+def is_neutral(variations: Mapping[str, Any]) -> bool:
+    """Whether validated variations leave the baseline unchanged (nothing left after validation)."""
+    return not variations
