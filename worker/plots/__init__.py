@@ -1,0 +1,1 @@
+"""Pictures made by the worker: plots (PNG) and animations (video, GIF)."""

@@ -1,0 +1,141 @@
+"""Stick-figure animations of simulated (and filmed) jumps: a browser-playable video and a GIF.
+
+The simulated jump is drawn in colour, a second result (the baseline) as a grey ghost behind it,
+and filmed markers as dots (for checking a baseline against its film).  Frames are drawn with
+OpenCV at a fixed scale fitted to everything shown, in slow motion (``slowdown`` × real time).
+
+Video: the first encoder the installed OpenCV/FFmpeg offers among VP8 and VP9 in WebM, H.264 in
+MP4 (all play in browsers), else Motion-JPEG in AVI (plays in desktop players).
+"""
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+from typing import Mapping, Sequence
+
+import cv2
+import numpy as np
+from PIL import Image
+
+from sim.body import Body
+from sim.whatif.posture import result_points
+
+#: (fourcc, container extension, MIME type), most browser-friendly first.
+VIDEO_ENCODERS = (("VP80", "webm", "video/webm"), ("VP90", "webm", "video/webm"),
+                  ("avc1", "mp4", "video/mp4"), ("MJPG", "avi", "video/x-msvideo"))
+
+COLOUR = (40, 90, 220)      # BGR: the simulated jump (near side)
+COLOUR_FAR = (140, 160, 235)
+GHOST = (190, 190, 190)
+MARKER = (30, 160, 30)
+INK = (40, 40, 40)
+
+
+def _segment_polylines(body: Body) -> list[tuple[str, list[str]]]:
+    """Each segment as (segment name, the point names to join in order)."""
+    out = []
+    for s in body.segments:
+        names = list(s.points)
+        if s.name.startswith("foot"):
+            sfx = s.name[4:]
+            names = ["ankle" + sfx, "heel" + sfx, "toe" + sfx, "ankle" + sfx]
+        out.append((s.name, names))
+    return out
+
+
+def _sampled(t: np.ndarray, paths: Mapping[str, np.ndarray], times: np.ndarray) -> dict[str, np.ndarray]:
+    """Paths interpolated at ``times``; NaN outside the record."""
+    out = {}
+    for name, p in paths.items():
+        x = np.interp(times, t, p[:, 0], left=np.nan, right=np.nan)
+        y = np.interp(times, t, p[:, 1], left=np.nan, right=np.nan)
+        out[name] = np.stack([x, y], 1)
+    return out
+
+
+def stick_figure_frames(body: Body, result: Mapping, *, ghost: Mapping | None = None,
+                        markers: Mapping[str, Mapping[str, Sequence]] | None = None,
+                        slowdown: float = 4.0, fps: float = 25.0, width: int = 640, height: int = 400,
+                        title: str = "") -> list[np.ndarray]:
+    """BGR frames (height, width, 3) of the jump ``result`` (contract shape) drawn as a stick figure.
+
+    ghost: a second result of the same body drawn grey behind (the baseline).
+    markers: filmed markers ``{name: {"t", "x_m", "y_m"}}`` (the markers endpoint's shape), as dots.
+    slowdown: frames are ``1 / (fps · slowdown)`` s of jump apart.
+    """
+    t = np.asarray(result["t"], float)
+    times = np.arange(t[0], t[-1] + 1e-12, 1.0 / (fps * slowdown))
+    layers = [(_sampled(t, result_points(body, result), times), False)]
+    if ghost is not None:
+        tg = np.asarray(ghost["t"], float)
+        layers.insert(0, (_sampled(tg, result_points(body, ghost), times), True))
+    dots = {}
+    for name, m in (markers or {}).items():
+        tm = np.asarray(m["t"], float)
+        xy = np.stack([np.array([np.nan if v is None else v for v in m[k]], float) for k in ("x_m", "y_m")], 1)
+        ok = np.isfinite(xy).all(1)
+        if ok.sum() >= 2:
+            dots[name] = _sampled(tm[ok], {name: xy[ok]}, times)[name]
+    every = np.concatenate([p.reshape(-1, 2) for paths, _ in layers for p in paths.values()]
+                           + [d for d in dots.values()] + [np.zeros((1, 2))])
+    every = every[np.isfinite(every).all(1)]
+    lo, hi = every.min(0) - 0.25, every.max(0) + 0.25
+    scale = min((width - 20) / (hi[0] - lo[0]), (height - 40) / (hi[1] - lo[1]))
+
+    def px(p: np.ndarray) -> tuple[int, int]:
+        return (int(round(10 + (p[0] - lo[0]) * scale)), int(round(height - 10 - (p[1] - lo[1]) * scale)))
+
+    lines = _segment_polylines(body)
+    frames = []
+    for k, tk in enumerate(times):
+        img = np.full((height, width, 3), 255, np.uint8)
+        cv2.line(img, px(np.array([lo[0], 0.0])), px(np.array([hi[0], 0.0])), INK, 1, cv2.LINE_AA)
+        for paths, is_ghost in layers:
+            for seg, names in lines:
+                pts = [paths[n][k] for n in names if n in paths]
+                if len(pts) < 2 or not np.isfinite(np.array(pts)).all():
+                    continue
+                colour = GHOST if is_ghost else (COLOUR_FAR if seg.endswith("_far") else COLOUR)
+                cv2.polylines(img, [np.array([px(p) for p in pts], np.int32)], False, colour,
+                              2 if is_ghost else 3, cv2.LINE_AA)
+            if "head" in paths and np.isfinite(paths["head"][k]).all():
+                cv2.circle(img, px(paths["head"][k]), max(3, int(0.09 * scale)),
+                           GHOST if is_ghost else COLOUR, 2, cv2.LINE_AA)
+        for d in dots.values():
+            if np.isfinite(d[k]).all():
+                cv2.circle(img, px(d[k]), 4, MARKER, -1, cv2.LINE_AA)
+        label = f"{title}  t = {tk:.3f} s" if title else f"t = {tk:.3f} s"
+        cv2.putText(img, label, (10, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.55, INK, 1, cv2.LINE_AA)
+        frames.append(img)
+    return frames
+
+
+def encode_video(frames: Sequence[np.ndarray], fps: float = 25.0) -> tuple[bytes, str, str]:
+    """The frames as a video: ``(data, extension, mime type)`` from the first encoder that works."""
+    h, w = frames[0].shape[:2]
+    with tempfile.TemporaryDirectory() as tmp:
+        for fourcc, ext, mime in VIDEO_ENCODERS:
+            path = os.path.join(tmp, f"animation.{ext}")
+            writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*fourcc), fps, (w, h))
+            if not writer.isOpened():
+                continue
+            for f in frames:
+                writer.write(f)
+            writer.release()
+            if os.path.exists(path) and os.path.getsize(path) > 0:
+                with open(path, "rb") as fh:
+                    return fh.read(), ext, mime
+    raise RuntimeError("no video encoder available in this OpenCV build (tried VP8, VP9, H.264, MJPG)")
+
+
+def encode_gif(frames: Sequence[np.ndarray], fps: float = 25.0, max_width: int = 480) -> bytes:
+    """The frames as a looping animated GIF (scaled down to ``max_width`` pixels)."""
+    h, w = frames[0].shape[:2]
+    size = (w, h) if w <= max_width else (max_width, int(round(h * max_width / w)))
+    images = [Image.fromarray(cv2.cvtColor(f, cv2.COLOR_BGR2RGB)).resize(size, Image.LANCZOS)
+              .quantize(colors=64, method=Image.Quantize.MEDIANCUT) for f in frames]
+    buf = io.BytesIO()
+    images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], loop=0,
+                   duration=int(round(1000 / fps)), optimize=False)
+    return buf.getvalue()

@@ -1,0 +1,130 @@
+"""Pictures of what-if results (PNG): metric against parameter for a sweep, a comparison overlay of
+CoM paths and joint angles aligned at take-off, and joint load peaks of a variant against its baseline.
+
+Drawn with matplotlib's object API on the Agg canvas (no pyplot state: safe in worker threads).
+"""
+from __future__ import annotations
+
+import io
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+METRIC_LABELS = {"flight_time_s": "flight time (s)", "jump_height_m": "jump height (m)",
+                 "horizontal_distance_m": "horizontal distance (m)", "revolutions": "revolutions",
+                 "takeoff_velocity_y_m_s": "take-off vertical velocity (m/s)",
+                 "takeoff_velocity_x_m_s": "take-off horizontal velocity (m/s)"}
+
+
+def _png(fig: Figure) -> bytes:
+    FigureCanvasAgg(fig)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    return buf.getvalue()
+
+
+def _value(variations: Mapping[str, Any], path: str) -> float | None:
+    name, _, key = path.partition(".")
+    v = variations.get(name)
+    if key:
+        v = v.get(key) if isinstance(v, Mapping) else None
+    return float(v) if isinstance(v, (int, float)) else None
+
+
+def metric_vs_parameter_png(rows: Sequence[Mapping[str, Any]], parameters: Sequence[str],
+                            metrics: Sequence[str], baseline: Mapping[str, Any] | None = None) -> bytes:
+    """Each metric against the first swept parameter, one line per value of the second (if any).
+
+    rows: ``{"variations", "metrics"}`` of a sweep; parameters: the swept paths (``thrust_scale.knee``);
+    for a list sweep (no parameters) the metrics are drawn against the variant number.
+    baseline: the baseline's metrics, drawn as a dashed line.
+    """
+    metrics = [m for m in metrics if any(isinstance(r["metrics"].get(m), (int, float)) for r in rows)]
+    fig = Figure(figsize=(6.4, 2.6 * max(1, len(metrics))))
+    for k, metric in enumerate(metrics or ["flight_time_s"]):
+        ax = fig.add_subplot(max(1, len(metrics)), 1, k + 1)
+        y = np.array([np.nan if not isinstance(r["metrics"].get(metric), (int, float))
+                      else r["metrics"][metric] for r in rows], float)
+        if parameters:
+            x = np.array([np.nan if (v := _value(r["variations"], parameters[0])) is None else v
+                          for r in rows])
+            groups = {None: np.arange(len(rows))}
+            if len(parameters) > 1:
+                second = [_value(r["variations"], parameters[1]) for r in rows]
+                groups = {g: np.array([i for i, s in enumerate(second) if s == g]) for g in dict.fromkeys(second)}
+            for g, idx in groups.items():
+                order = idx[np.argsort(x[idx])]
+                ax.plot(x[order], y[order], "o-", ms=3, label=None if g is None else f"{parameters[1]} = {g:g}")
+            ax.set_xlabel(parameters[0])
+            if len(groups) > 1 and len(groups) <= 10:
+                ax.legend(fontsize=7)
+        else:
+            ax.plot(np.arange(len(rows)), y, "o-", ms=3)
+            ax.set_xlabel("variant")
+        if baseline and isinstance(baseline.get(metric), (int, float)):
+            ax.axhline(baseline[metric], ls="--", c="grey", lw=1, label="baseline")
+        ax.set_ylabel(METRIC_LABELS.get(metric, metric), fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _png(fig)
+
+
+def comparison_png(curves: Sequence[Mapping[str, Any]], labels: Sequence[str]) -> bytes:
+    """CoM paths and joint angles of several results overlaid, take-off at t = 0 and x = 0.
+
+    curves: :func:`sim.whatif.compare.aligned_curves` of each result; labels: one per result.
+    """
+    joints: list[str] = []
+    for c in curves:
+        joints += [j for j in c["joint_angles_deg"] if j not in joints]
+    n_rows = 1 + (len(joints) + 1) // 2
+    fig = Figure(figsize=(8, 2.6 * n_rows))
+    ax = fig.add_subplot(n_rows, 1, 1)
+    for c, label in zip(curves, labels):
+        x, y = (np.array([np.nan if v is None else v for v in c[k]], float) for k in ("com_x", "com_y"))
+        ax.plot(x, y, label=label)
+    ax.axvline(0, c="grey", lw=0.8, ls=":")
+    ax.set_xlabel("CoM x from take-off (m)")
+    ax.set_ylabel("CoM height (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    for k, joint in enumerate(joints):
+        ax = fig.add_subplot(n_rows, 2, 3 + k)
+        for c, label in zip(curves, labels):
+            if joint in c["joint_angles_deg"]:
+                t = np.array([np.nan if v is None else v for v in c["t"]], float)
+                a = np.array([np.nan if v is None else v for v in c["joint_angles_deg"][joint]], float)
+                ax.plot(t, a, label=label)
+        ax.axvline(0, c="grey", lw=0.8, ls=":")
+        ax.set_title(f"{joint} angle (°)", fontsize=8)
+        ax.set_xlabel("t from take-off (s)", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _png(fig)
+
+
+def joint_loads_png(variant: Mapping[str, Any], baseline: Mapping[str, Any]) -> bytes:
+    """Peak joint force (body weights) per joint, variant beside baseline; >20 % rises in red.
+
+    variant, baseline: ``{joint: peak_bw}``.
+    """
+    joints = [j for j in baseline if isinstance(baseline.get(j), (int, float))]
+    b = np.array([baseline[j] for j in joints], float)
+    v = np.array([variant.get(j) if isinstance(variant.get(j), (int, float)) else np.nan for j in joints])
+    fig = Figure(figsize=(max(4.0, 0.7 * len(joints) + 1), 3.2))
+    ax = fig.add_subplot(1, 1, 1)
+    x = np.arange(len(joints))
+    ax.bar(x - 0.2, b, 0.4, color="#bbbbbb", label="baseline")
+    ax.bar(x + 0.2, v, 0.4, color=["#d62728" if vv > 1.2 * bb else "#1f77b4" for vv, bb in zip(v, b)],
+           label="variant")
+    ax.set_xticks(x, joints, rotation=45, fontsize=7)
+    ax.set_ylabel("peak joint force (BW)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    return _png(fig)
+
