@@ -1,0 +1,1 @@
+"""Alembic migrations of the JumpLab database (run them with `jumplab migrate`)."""

@@ -1,0 +1,68 @@
+"""The FastAPI application: settings, database, storage, routers, error handlers."""
+
+from __future__ import annotations
+
+import importlib
+import logging
+from contextlib import asynccontextmanager
+
+from fastapi import APIRouter, FastAPI
+
+from service.auth import ensure_admin_key
+from service.config import Settings, get_settings
+from service.db import make_engine, session_factory
+from service.errors import install_error_handlers
+from service.storage import storage_from_settings
+
+API_PREFIX = "/api/v1"
+# One line per area; each module has a ``router`` whose paths sit under /api/v1.
+ROUTER_MODULES = [
+    "service.clubs.router",
+    "service.athletes.router",
+    "service.jumps.router",
+    "service.clips.router",
+    "service.jobs.router",
+]
+log = logging.getLogger("jumplab")
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """The API for ``settings`` (default: from the environment). Migrations are not run here."""
+    settings = settings or get_settings()
+    engine = make_engine(settings.database_url)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        yield
+        engine.dispose()
+
+    app = FastAPI(
+        title="JumpLab",
+        version="1",
+        summary="Jump analysis for sports clubs: clips in, markers, biomechanics and what-if simulations out.",
+        lifespan=lifespan,
+    )
+    admin_key, generated = ensure_admin_key(settings)
+    if generated:
+        print(f"JumpLab admin key (stored in {settings.data_dir / 'admin_key'}; shown once): {admin_key}", flush=True)
+    app.state.settings = settings
+    app.state.engine = engine
+    app.state.storage = storage_from_settings(settings)
+    app.state.session_factory = session_factory(
+        engine, info={"storage": app.state.storage, "job_max_attempts": settings.job_max_attempts}
+    )
+    app.state.admin_key = admin_key
+    install_error_handlers(app)
+
+    api = APIRouter(prefix=API_PREFIX)
+    for module in ROUTER_MODULES:
+        api.include_router(importlib.import_module(module).router)
+    app.include_router(api)
+
+    @app.get("/healthz", tags=["meta"], summary="Liveness: the API answers and reaches its database")
+    def healthz() -> dict:
+        with engine.connect() as conn:
+            conn.exec_driver_sql("SELECT 1")
+        return {"status": "ok"}
+
+    return app

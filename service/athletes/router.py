@@ -1,0 +1,51 @@
+"""/api/v1/athletes"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Query, Response
+
+from service.athletes import service
+from service.athletes.schemas import AthleteCreate, AthleteUpdate, Discipline
+from service.auth import CurrentClub
+from service.db import SessionDep
+from service.pagination import PageDep
+from service.storage import delete_after_commit
+
+router = APIRouter(prefix="/athletes", tags=["athletes"])
+
+
+@router.post("", status_code=201, summary="Add an athlete")
+def post_athlete(body: AthleteCreate, club: CurrentClub, session: SessionDep) -> dict:
+    athlete = service.create_athlete(session, club_id=club.id, fields=body.model_dump())
+    return service.athlete_to_dict(athlete)
+
+
+@router.get("", summary="List the club's athletes")
+def get_athletes(
+    club: CurrentClub, session: SessionDep, page: PageDep, discipline: Annotated[Discipline | None, Query()] = None
+) -> dict:
+    rows, total = service.list_athletes(session, club_id=club.id, limit=page.limit, offset=page.offset, discipline=discipline)
+    return page.wrap([service.athlete_to_dict(a) for a in rows], total)
+
+
+@router.get("/{athlete_id}", summary="One athlete")
+def get_athlete(athlete_id: int, club: CurrentClub, session: SessionDep) -> dict:
+    return service.athlete_to_dict(service.get_athlete(session, club_id=club.id, athlete_id=athlete_id))
+
+
+@router.patch("/{athlete_id}", summary="Change an athlete")
+def patch_athlete(athlete_id: int, body: AthleteUpdate, club: CurrentClub, session: SessionDep) -> dict:
+    athlete = service.get_athlete(session, club_id=club.id, athlete_id=athlete_id)
+    return service.athlete_to_dict(service.update_athlete(session, athlete, body.model_dump(exclude_unset=True)))
+
+
+@router.delete("/{athlete_id}", status_code=204, summary="Delete an athlete with their jumps, clips and results")
+def delete_athlete(athlete_id: int, club: CurrentClub, session: SessionDep) -> Response:
+    athlete = service.get_athlete(session, club_id=club.id, athlete_id=athlete_id)
+    prefixes = [f"clubs/{club.id}/jumps/{jump.id}" for jump in athlete.jumps]
+    prefixes += [f"clubs/{club.id}/simulations/{sim_id}" for sim_id in service.simulation_ids(session, athlete)]
+    session.delete(athlete)
+    delete_after_commit(session, prefixes)
+    return Response(status_code=204)

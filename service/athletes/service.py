@@ -1,0 +1,67 @@
+"""Athletes of a club."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sqlalchemy import func, select
+from sqlalchemy.orm import Session
+
+from service.errors import ApiError, not_found
+from service.jobs.service import iso
+from service.models import Athlete, Simulation
+
+NULLABLE = {"birth_year", "level"}
+
+
+def get_athlete(session: Session, *, club_id: int, athlete_id: int) -> Athlete:
+    """The club's athlete, or a 404 ApiError (also for another club's athlete)."""
+    athlete = session.get(Athlete, athlete_id)
+    if athlete is None or athlete.club_id != club_id:
+        raise not_found("athlete", athlete_id)
+    return athlete
+
+
+def create_athlete(session: Session, *, club_id: int, fields: dict[str, Any]) -> Athlete:
+    athlete = Athlete(club_id=club_id, **fields)
+    session.add(athlete)
+    session.flush()
+    return athlete
+
+
+def update_athlete(session: Session, athlete: Athlete, changes: dict[str, Any]) -> Athlete:
+    for name, value in changes.items():
+        if value is None and name not in NULLABLE:
+            raise ApiError(422, "validation_error", f"{name} cannot be null; leave it out to keep it.")
+        setattr(athlete, name, value)
+    session.flush()
+    return athlete
+
+
+def list_athletes(session: Session, *, club_id: int, limit: int, offset: int, discipline: str | None = None):
+    where = [Athlete.club_id == club_id]
+    if discipline:
+        where.append(Athlete.discipline == discipline)
+    total = session.scalar(select(func.count()).select_from(Athlete).where(*where)) or 0
+    rows = session.scalars(select(Athlete).where(*where).order_by(Athlete.id).limit(limit).offset(offset)).all()
+    return list(rows), total
+
+
+def athlete_to_dict(a: Athlete) -> dict[str, Any]:
+    return {
+        "id": a.id,
+        "name": a.name,
+        "discipline": a.discipline,
+        "sex": a.sex,
+        "height_m": a.height_m,
+        "mass_kg": a.mass_kg,
+        "birth_year": a.birth_year,
+        "level": a.level,
+        "created_at": iso(a.created_at),
+        "updated_at": iso(a.updated_at),
+    }
+
+
+def simulation_ids(session: Session, athlete: Athlete) -> list[int]:
+    """Ids of the athlete's simulations (their stored files go with the athlete)."""
+    return list(session.scalars(select(Simulation.id).where(Simulation.athlete_id == athlete.id)))

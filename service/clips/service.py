@@ -1,0 +1,36 @@
+"""Clips: metadata as the API shows it (upload and probing: service/clips/upload.py)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sqlalchemy.orm import Session
+
+from service.errors import ApiError
+from service.jobs.service import iso
+from service.models import Clip, Jump
+
+
+def get_clip(session: Session, jump: Jump) -> Clip:
+    """The jump's clip, or a 404 ApiError."""
+    if jump.clip is None:
+        raise ApiError(404, "clip_not_found", f"Jump {jump.id} has no clip yet; upload one with PUT /api/v1/jumps/{jump.id}/clip.")
+    return jump.clip
+
+
+def clip_to_dict(clip: Clip) -> dict[str, Any]:
+    """The contract's clip fields, plus status, content type and the ingest job's id."""
+    return {
+        "frames": clip.frames,
+        "width": clip.width,
+        "height": clip.height,
+        "container_fps": clip.container_fps,
+        "capture_fps": clip.capture_fps,
+        "duration_s": clip.duration_s,
+        "sha256": clip.sha256,
+        "size_bytes": clip.size_bytes,
+        "content_type": clip.content_type,
+        "status": clip.status,
+        "ingest_job_id": clip.ingest_job_id,
+        "created_at": iso(clip.created_at),
+    }

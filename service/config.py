@@ -1,0 +1,92 @@
+"""Every setting of the service, documented once.
+
+Each field is read from the environment variable ``JUMPLAB_<FIELD NAME>`` (for example
+``JUMPLAB_DATABASE_URL``). Where ``database_url`` or ``storage_url`` is left out, the embedded
+default lives inside ``data_dir``: an SQLite file and a folder of files.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import Field, model_validator
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+GIB = 1024**3
+
+
+class Settings(BaseSettings):
+    """Configuration of the API and the workers (environment prefix ``JUMPLAB_``)."""
+
+    model_config = SettingsConfigDict(env_prefix="JUMPLAB_", extra="ignore")
+
+    data_dir: Path = Field(
+        Path("./jumplab-data"),
+        description="Folder for the embedded default: SQLite file, stored files, generated admin key.",
+    )
+    database_url: str = Field(
+        "",
+        description="SQLAlchemy URL, e.g. postgresql+psycopg://user:pw@host/db. Default: SQLite in data_dir.",
+    )
+    storage_url: str = Field(
+        "",
+        description="Where clips and results live: file:///path or s3://bucket/prefix. Default: data_dir/storage.",
+    )
+    s3_endpoint_url: str | None = Field(
+        None,
+        description="Endpoint of an S3-compatible store (MinIO: http://minio:9000). Credentials come from "
+        "the usual AWS_ACCESS_KEY_ID / AWS_SECRET_ACCESS_KEY / AWS_DEFAULT_REGION variables.",
+    )
+    admin_key: str | None = Field(
+        None,
+        description="Operator key for POST /api/v1/clubs. Where unset, one is generated at first start, "
+        "stored in data_dir/admin_key and printed once.",
+    )
+    max_upload_bytes: int = Field(2 * GIB, gt=0, description="Largest clip accepted by PUT .../clip (bytes).")
+    upload_chunk_bytes: int = Field(1024 * 1024, gt=0, description="Chunk size for streaming uploads (bytes).")
+
+    job_lease_s: float = Field(30.0, gt=0, description="A claimed job's lease; renewed every lease/3 by heartbeat.")
+    job_max_attempts: int = Field(3, ge=1, description="Attempts before a job ends failed.")
+    job_backoff_base_s: float = Field(5.0, ge=0, description="First retry waits this long; each next one twice as long.")
+    job_backoff_max_s: float = Field(600.0, ge=0, description="Longest wait between two attempts.")
+    job_timeout_s: float = Field(3600.0, gt=0, description="Hard limit on one attempt; past it the job process is killed.")
+    job_cancel_grace_s: float = Field(10.0, ge=0, description="Time a cancelled job gets to reach its next progress point.")
+    worker_poll_s: float = Field(1.0, gt=0, description="How often an idle worker looks for work (PostgreSQL also wakes it by NOTIFY).")
+    worker_shutdown_grace_s: float = Field(10.0, ge=0, description="On SIGTERM a worker lets its job run this long, then hands it back.")
+    worker_concurrency: int = Field(1, ge=1, description="Jobs one `jumplab worker` runs at once (one process each).")
+    job_handler_plugins: dict[str, str] = Field(
+        default_factory=dict,
+        description='Extra job kinds, as {"kind": "package.module:function"}; for site extensions and tests.',
+    )
+
+    @model_validator(mode="after")
+    def _embedded_defaults(self) -> "Settings":
+        if not self.database_url:
+            self.database_url = f"sqlite:///{(self.data_dir / 'jumplab.db').resolve()}"
+        if not self.storage_url:
+            self.storage_url = (self.data_dir / "storage").resolve().as_uri()
+        return self
+
+    @property
+    def is_sqlite(self) -> bool:
+        return self.database_url.startswith("sqlite")
+
+    @property
+    def upload_tmp_dir(self) -> Path:
+        """Scratch folder for uploads being probed before they go to storage."""
+        return self.data_dir / "tmp"
+
+
+@lru_cache
+def get_settings() -> Settings:
+    """The process-wide settings read from the environment."""
+    return Settings()
+
+
+def settings_help() -> str:
+    """One line per environment variable, for ``jumplab --help``."""
+    lines = []
+    for name, field in Settings.model_fields.items():
+        lines.append(f"  JUMPLAB_{name.upper():<26} {field.description}")
+    return "\n".join(lines)

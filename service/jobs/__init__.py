@@ -1,0 +1,1 @@
+"""Jobs: the durable queue (queue.py), the API's view of it (service.py) and its routes (router.py)."""

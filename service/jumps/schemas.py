@@ -1,0 +1,30 @@
+"""Request bodies for jumps."""
+
+from __future__ import annotations
+
+from datetime import date
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+SKATING_JUMPS = ("axel", "toe_loop", "salchow", "loop", "flip", "lutz", "waltz")
+JumpType = Literal["long_jump", "axel", "toe_loop", "salchow", "loop", "flip", "lutz", "waltz"]
+
+
+class JumpCreate(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    athlete_id: int
+    jump_type: JumpType
+    rotations: float | None = Field(None, ge=0, le=5, description="Revolutions in the air (skating jumps only).")
+    recorded_on: date | None = None
+    notes: str | None = Field(None, max_length=10_000)
+
+
+class JumpUpdate(BaseModel):
+    """Any subset of the fields; ``rotations``, ``recorded_on`` and ``notes`` may be set to null."""
+
+    model_config = ConfigDict(extra="forbid")
+    jump_type: JumpType | None = None
+    rotations: float | None = Field(None, ge=0, le=5)
+    recorded_on: date | None = None
+    notes: str | None = Field(None, max_length=10_000)

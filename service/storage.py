@@ -1,0 +1,267 @@
+"""Where clips and large results live: a local folder, or an S3-compatible object store.
+
+Keys are relative POSIX paths such as ``clubs/7/jumps/12/clips/ab12cd.bin``; the database stores
+only keys. Both backends write atomically: a reader sees the old object or the whole new one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path, PurePosixPath
+from typing import BinaryIO, Protocol
+from urllib.parse import unquote, urlparse
+
+from service.config import Settings
+
+COPY_CHUNK = 1024 * 1024
+log = logging.getLogger(__name__)
+
+
+class StorageError(Exception):
+    """A key that is not there, or not a valid key."""
+
+
+def check_key(key: str) -> str:
+    """The key itself if it is a clean relative path (no '..', no leading '/'), else StorageError."""
+    path = PurePosixPath(key)
+    if not key or path.is_absolute() or ".." in path.parts or "\\" in key or str(path) != key:
+        raise StorageError(f"invalid storage key {key!r}")
+    return key
+
+
+class Storage(Protocol):
+    def put_bytes(self, key: str, data: bytes) -> None: ...
+    def put_file(self, key: str, fileobj: BinaryIO) -> None: ...
+    def put_path(self, key: str, path: Path, *, move: bool = False) -> None: ...
+    def get_bytes(self, key: str) -> bytes: ...
+    def open_read(self, key: str) -> BinaryIO: ...
+    def exists(self, key: str) -> bool: ...
+    def delete(self, key: str) -> None: ...
+    def delete_prefix(self, prefix: str) -> None: ...
+    def size(self, key: str) -> int: ...
+    def local_path(self, key: str) -> contextlib.AbstractContextManager[Path]: ...
+
+
+class LocalStorage:
+    """Objects as files under ``root``."""
+
+    def __init__(self, root: Path):
+        self.root = Path(root)
+        self.root.mkdir(parents=True, exist_ok=True)
+
+    def __repr__(self) -> str:
+        return f"LocalStorage({str(self.root)!r})"
+
+    def _path(self, key: str) -> Path:
+        return self.root / check_key(key)
+
+    def _temp_beside(self, path: Path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return tempfile.NamedTemporaryFile(dir=path.parent, prefix=".tmp-", delete=False)
+
+    def put_bytes(self, key: str, data: bytes) -> None:
+        import io
+
+        self.put_file(key, io.BytesIO(data))
+
+    def put_file(self, key: str, fileobj: BinaryIO) -> None:
+        path = self._path(key)
+        tmp = self._temp_beside(path)
+        try:
+            with tmp:
+                shutil.copyfileobj(fileobj, tmp, COPY_CHUNK)
+            os.replace(tmp.name, path)
+        except BaseException:
+            Path(tmp.name).unlink(missing_ok=True)
+            raise
+
+    def put_path(self, key: str, path: Path, *, move: bool = False) -> None:
+        """Store the file at ``path``; with ``move`` it is renamed into place where possible."""
+        target = self._path(key)
+        if move:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            try:
+                os.replace(path, target)
+                return
+            except OSError:  # another file system: copy instead
+                pass
+        with open(path, "rb") as f:
+            self.put_file(key, f)
+        if move:
+            Path(path).unlink(missing_ok=True)
+
+    def get_bytes(self, key: str) -> bytes:
+        with self.open_read(key) as f:
+            return f.read()
+
+    def open_read(self, key: str) -> BinaryIO:
+        try:
+            return open(self._path(key), "rb")
+        except FileNotFoundError:
+            raise StorageError(f"no object {key!r}") from None
+
+    def exists(self, key: str) -> bool:
+        return self._path(key).is_file()
+
+    def delete(self, key: str) -> None:
+        self._path(key).unlink(missing_ok=True)
+
+    def delete_prefix(self, prefix: str) -> None:
+        target = self._path(prefix.rstrip("/"))
+        if target.is_dir():
+            shutil.rmtree(target, ignore_errors=True)
+        elif target.is_file():
+            target.unlink(missing_ok=True)
+
+    def size(self, key: str) -> int:
+        try:
+            return self._path(key).stat().st_size
+        except FileNotFoundError:
+            raise StorageError(f"no object {key!r}") from None
+
+    @contextlib.contextmanager
+    def local_path(self, key: str) -> Iterator[Path]:
+        path = self._path(key)
+        if not path.is_file():
+            raise StorageError(f"no object {key!r}")
+        yield path
+
+
+class S3Storage:
+    """Objects in an S3 bucket (AWS, MinIO, ...) under an optional prefix."""
+
+    def __init__(self, bucket: str, prefix: str = "", *, endpoint_url: str | None = None, client=None):
+        import boto3
+
+        self.bucket = bucket
+        self.prefix = prefix.strip("/")
+        self.client = client or boto3.client("s3", endpoint_url=endpoint_url)
+
+    def __repr__(self) -> str:
+        return f"S3Storage(bucket={self.bucket!r}, prefix={self.prefix!r})"
+
+    def _key(self, key: str) -> str:
+        check_key(key)
+        return f"{self.prefix}/{key}" if self.prefix else key
+
+    def _missing(self, exc) -> bool:
+        code = getattr(exc, "response", {}).get("Error", {}).get("Code", "")
+        return code in ("404", "NoSuchKey", "NotFound")
+
+    def put_bytes(self, key: str, data: bytes) -> None:
+        self.client.put_object(Bucket=self.bucket, Key=self._key(key), Body=data)
+
+    def put_file(self, key: str, fileobj: BinaryIO) -> None:
+        self.client.upload_fileobj(fileobj, self.bucket, self._key(key))  # multipart for large files
+
+    def put_path(self, key: str, path: Path, *, move: bool = False) -> None:
+        self.client.upload_file(str(path), self.bucket, self._key(key))
+        if move:
+            Path(path).unlink(missing_ok=True)
+
+    def get_bytes(self, key: str) -> bytes:
+        with self.open_read(key) as f:
+            return f.read()
+
+    def open_read(self, key: str) -> BinaryIO:
+        from botocore.exceptions import ClientError
+
+        try:
+            return self.client.get_object(Bucket=self.bucket, Key=self._key(key))["Body"]
+        except ClientError as exc:
+            if self._missing(exc):
+                raise StorageError(f"no object {key!r}") from None
+            raise
+
+    def exists(self, key: str) -> bool:
+        from botocore.exceptions import ClientError
+
+        try:
+            self.client.head_object(Bucket=self.bucket, Key=self._key(key))
+            return True
+        except ClientError as exc:
+            if self._missing(exc):
+                return False
+            raise
+
+    def delete(self, key: str) -> None:
+        self.client.delete_object(Bucket=self.bucket, Key=self._key(key))
+
+    def delete_prefix(self, prefix: str) -> None:
+        full = self._key(prefix.rstrip("/")) + "/"
+        paginator = self.client.get_paginator("list_objects_v2")
+        for page in paginator.paginate(Bucket=self.bucket, Prefix=full):
+            objects = [{"Key": o["Key"]} for o in page.get("Contents", [])]
+            if objects:
+                self.client.delete_objects(Bucket=self.bucket, Delete={"Objects": objects})
+
+    def size(self, key: str) -> int:
+        from botocore.exceptions import ClientError
+
+        try:
+            return self.client.head_object(Bucket=self.bucket, Key=self._key(key))["ContentLength"]
+        except ClientError as exc:
+            if self._missing(exc):
+                raise StorageError(f"no object {key!r}") from None
+            raise
+
+    @contextlib.contextmanager
+    def local_path(self, key: str) -> Iterator[Path]:
+        """Download to a temporary file, removed afterwards."""
+        suffix = PurePosixPath(key).suffix
+        fd, name = tempfile.mkstemp(prefix="jumplab-", suffix=suffix)
+        os.close(fd)
+        try:
+            from botocore.exceptions import ClientError
+
+            try:
+                self.client.download_file(self.bucket, self._key(key), name)
+            except ClientError as exc:
+                if self._missing(exc):
+                    raise StorageError(f"no object {key!r}") from None
+                raise
+            yield Path(name)
+        finally:
+            Path(name).unlink(missing_ok=True)
+
+
+def storage_from_url(url: str, *, s3_endpoint_url: str | None = None) -> Storage:
+    """``file:///abs/path`` (or a plain path) gives LocalStorage; ``s3://bucket/prefix`` S3Storage."""
+    parsed = urlparse(url)
+    if parsed.scheme == "s3":
+        return S3Storage(parsed.netloc, parsed.path, endpoint_url=s3_endpoint_url)
+    if parsed.scheme == "file":
+        return LocalStorage(Path(unquote(parsed.path)))
+    if parsed.scheme == "":
+        return LocalStorage(Path(url))
+    raise ValueError(f"storage_url {url!r}: use file:///path or s3://bucket/prefix")
+
+
+def storage_from_settings(settings: Settings) -> Storage:
+    """The storage the settings name (see ``storage_from_url``)."""
+    return storage_from_url(settings.storage_url, s3_endpoint_url=settings.s3_endpoint_url)
+
+
+def delete_after_commit(session, prefixes: list[str]) -> None:
+    """Delete these storage prefixes once the session's transaction commits (not if it rolls back).
+
+    The session must come from the app (``session.info["storage"]``). A file left behind by a
+    failed delete is only logged: the rows that pointed at it are gone.
+    """
+    from sqlalchemy import event
+
+    storage: Storage = session.info["storage"]
+
+    def _delete(_session) -> None:
+        for prefix in prefixes:
+            try:
+                storage.delete_prefix(prefix)
+            except Exception:
+                log.exception("could not delete storage prefix %s", prefix)
+
+    event.listen(session, "after_commit", _delete, once=True)

@@ -1,0 +1,103 @@
+"""Both storage backends behave the same: local folder, and S3 against a moto server on 127.0.0.1."""
+
+from __future__ import annotations
+
+import io
+import socket
+
+import pytest
+
+from service.storage import LocalStorage, S3Storage, StorageError, check_key, storage_from_url
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="session")
+def s3_endpoint():
+    """An S3-compatible server (moto in server mode) on 127.0.0.1, with fake credentials."""
+    from moto.server import ThreadedMotoServer
+
+    port = _free_port()
+    server = ThreadedMotoServer(ip_address="127.0.0.1", port=port, verbose=False)
+    server.start()
+    yield f"http://127.0.0.1:{port}"
+    server.stop()
+
+
+@pytest.fixture
+def s3_env(monkeypatch, s3_endpoint):
+    monkeypatch.setenv("AWS_ACCESS_KEY_ID", "test")
+    monkeypatch.setenv("AWS_SECRET_ACCESS_KEY", "test")
+    monkeypatch.setenv("AWS_DEFAULT_REGION", "us-east-1")
+    return s3_endpoint
+
+
+def make_bucket(endpoint: str) -> str:
+    import uuid
+
+    import boto3
+
+    name = f"jumplab-{uuid.uuid4().hex[:8]}"
+    boto3.client("s3", endpoint_url=endpoint).create_bucket(Bucket=name)
+    return name
+
+
+@pytest.fixture(params=["local", "s3"])
+def storage(request, tmp_path):
+    if request.param == "local":
+        return LocalStorage(tmp_path / "store")
+    endpoint = request.getfixturevalue("s3_env")
+    return storage_from_url(f"s3://{make_bucket(endpoint)}/some/prefix", s3_endpoint_url=endpoint)
+
+
+def test_round_trip(storage, tmp_path):
+    storage.put_bytes("clubs/1/a.json", b'{"x": 1}')
+    assert storage.exists("clubs/1/a.json") and storage.size("clubs/1/a.json") == 8
+    assert storage.get_bytes("clubs/1/a.json") == b'{"x": 1}'
+
+    big = bytes(range(256)) * 40_000  # 10 MB: multipart on S3
+    storage.put_file("clubs/1/jumps/2/clip.bin", io.BytesIO(big))
+    with storage.open_read("clubs/1/jumps/2/clip.bin") as f:
+        assert f.read() == big
+    with storage.local_path("clubs/1/jumps/2/clip.bin") as path:
+        assert path.read_bytes() == big
+
+    source = tmp_path / "upload.part"
+    source.write_bytes(b"moved")
+    storage.put_path("clubs/1/jumps/2/moved.bin", source, move=True)
+    assert not source.exists() and storage.get_bytes("clubs/1/jumps/2/moved.bin") == b"moved"
+
+    storage.delete_prefix("clubs/1/jumps/2")
+    assert not storage.exists("clubs/1/jumps/2/clip.bin") and not storage.exists("clubs/1/jumps/2/moved.bin")
+    assert storage.exists("clubs/1/a.json")
+    storage.delete("clubs/1/a.json")
+    assert not storage.exists("clubs/1/a.json")
+
+
+def test_missing_objects_raise(storage):
+    with pytest.raises(StorageError):
+        storage.get_bytes("clubs/1/none")
+    with pytest.raises(StorageError):
+        storage.size("clubs/1/none")
+    with pytest.raises(StorageError):
+        with storage.local_path("clubs/1/none"):
+            pass
+    storage.delete("clubs/1/none")  # deleting nothing is fine
+
+
+@pytest.mark.parametrize("key", ["", "/etc/passwd", "../up", "a/../../b", "a//b", "a\\b"])
+def test_bad_keys_are_refused(key):
+    with pytest.raises(StorageError):
+        check_key(key)
+
+
+def test_storage_from_url(tmp_path):
+    assert isinstance(storage_from_url(tmp_path.as_uri()), LocalStorage)
+    s3 = storage_from_url("s3://bucket/pre", s3_endpoint_url="http://127.0.0.1:1")
+    assert isinstance(s3, S3Storage) and s3.bucket == "bucket" and s3.prefix == "pre"
+    with pytest.raises(ValueError):
+        storage_from_url("ftp://x/y")
