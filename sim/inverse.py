@@ -1,0 +1,148 @@
+"""Inverse dynamics: joint reaction forces and net joint moments by Newton-Euler, segment by segment.
+
+For each segment (long-jump paper, eq 4, in vector form), with m its mass, I its moment of
+inertia about its CoM C, a and ε the CoM and angular accelerations, g = (0, -9.81) m/s²:
+
+    F_p + Σ_children (-F_c) + Σ_ext F_e + m g = m a
+    M_p + (P_p - C) × F_p + Σ_children [-M_c + (P_c - C) × (-F_c)] + Σ_ext [(E - C) × F_e + M_e] = I ε
+
+where (F_p, M_p) is the load of the parent on this segment at its proximal joint P_p, (F_c, M_c) the
+load this segment exerts on each child at the joint P_c (so -F_c, -M_c act back on it), and F_e an
+external force at E (the ground, at the centre of pressure) with a free moment M_e.  Solving for
+(F_p, M_p) from the free ends inwards gives every joint load from the kinematics and the external
+loads alone; at the root (the trunk, which has no parent) whatever is left over is the *residual*,
+zero for perfect data.  A joint's load is reported as the contract wants it: the load of the
+proximal segment on the distal one (F_p, M_p of the distal segment), moments counter-clockwise
+positive.
+
+:func:`ground_reaction_leftover` gives the load that the whole-body equations leave over during
+contact: put on the support foot, the solution from the free ends inwards is then the solution from
+the ground up, and the root residual vanishes.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .body import Body
+
+GRAVITY = np.array([0.0, -9.81])
+
+
+def cross2(r: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """z component of r × f for (..., 2) arrays."""
+    return r[..., 0] * f[..., 1] - r[..., 1] * f[..., 0]
+
+
+@dataclass(frozen=True)
+class ExternalLoad:
+    """A load from outside the body on one segment over n frames.
+
+    segment: the segment it acts on.  force: (n, 2) N.  point: (n, 2) its point of application (m).
+    moment: (n,) a free moment (N m, counter-clockwise), e.g. the couple that moves the centre of
+    pressure away from ``point``.  NaN rows mean "no load" only where ``force`` is zero.
+    """
+
+    segment: str
+    force: np.ndarray
+    point: np.ndarray
+    moment: np.ndarray = field(default=None)  # type: ignore[assignment]
+
+    def __post_init__(self):
+        if self.moment is None:
+            object.__setattr__(self, "moment", np.zeros(self.force.shape[0]))
+
+
+@dataclass(frozen=True)
+class JointLoads:
+    """Result of :func:`joint_loads` over n frames, J joints (in ``body.joints`` order).
+
+    force: (n, J, 2) N and moment: (n, J) N m — the load of the proximal on the distal segment.
+    root_force: (n, 2), root_moment: (n,) — the load that the root segment needs from outside the
+        model at ``root_point`` (the residual for a whole body; the hip load for a leg chain).
+    """
+
+    force: np.ndarray
+    moment: np.ndarray
+    root_force: np.ndarray
+    root_moment: np.ndarray
+
+
+def joint_loads(body: Body, com: np.ndarray, com_acc: np.ndarray, alpha: np.ndarray,
+                joint_points: np.ndarray, root_point: np.ndarray,
+                external: list[ExternalLoad] = ()) -> JointLoads:
+    """Newton-Euler from the free ends inwards (module docstring), all frames at once.
+
+    com, com_acc: (n, S, 2) segment CoM positions (m) and accelerations (m/s²).
+    alpha: (n, S) angular accelerations (rad/s²).
+    joint_points: (n, J, 2) world position of each joint (m), ``body.joints`` order.
+    root_point: (n, 2) where the root's outside load is reported (its proximal end, or its CoM).
+    external: loads from outside (the ground).
+    """
+    n, S = alpha.shape
+    m = body.masses
+    inertia = body.inertias
+    # net force and moment about each CoM that each segment needs: m (a - g), I ε
+    force_need = m[None, :, None] * (com_acc - GRAVITY)
+    moment_need = inertia[None, :] * alpha
+    for e in external:
+        i = body.index(e.segment)
+        f = np.nan_to_num(e.force)
+        force_need[:, i] -= f
+        moment_need[:, i] -= np.nan_to_num(cross2(e.point - com[:, i], f)) + np.nan_to_num(e.moment)
+    J = len(body.joints)
+    F = np.zeros((n, J, 2))
+    M = np.zeros((n, J))
+    joint_of_child = {j.child: k for k, j in enumerate(body.joints)}
+    children: dict[str, list[int]] = {}
+    for k, j in enumerate(body.joints):
+        children.setdefault(j.parent, []).append(k)
+    root_force = np.zeros((n, 2))
+    root_moment = np.zeros(n)
+    for i in range(S - 1, -1, -1):
+        s = body.segments[i]
+        fp = force_need[:, i].copy()
+        mp = moment_need[:, i].copy()
+        for k in children.get(s.name, ()):
+            fp += F[:, k]
+            mp += M[:, k] + cross2(joint_points[:, k] - com[:, i], F[:, k])
+        k = joint_of_child.get(s.name)
+        at = joint_points[:, k] if k is not None else root_point
+        mp -= cross2(at - com[:, i], fp)
+        if k is None:
+            root_force, root_moment = fp, mp
+        else:
+            F[:, k], M[:, k] = fp, mp
+    return JointLoads(F, M, root_force, root_moment)
+
+
+def ground_reaction_leftover(body: Body, com: np.ndarray, com_acc: np.ndarray, alpha: np.ndarray,
+                             point: np.ndarray, measured: list[ExternalLoad] = ()) -> tuple[np.ndarray, np.ndarray]:
+    """The load the whole-body equations leave over, as a force at ``point`` plus a free moment.
+
+    Σ m_i (a_i - g) = F + Σ F_measured and
+    Σ [I_i ε_i + C_i × m_i (a_i - g)] = point × F + M + Σ [E × F_measured + M_measured].
+    Returns ``(F (n, 2) N, M (n,) N m)``.
+    """
+    m = body.masses
+    lin = m[None, :, None] * (com_acc - GRAVITY)
+    F = lin.sum(axis=1)
+    H = (body.inertias[None, :] * alpha).sum(axis=1) + cross2(com, lin).sum(axis=1)
+    for e in measured:
+        f = np.nan_to_num(e.force)
+        F = F - f
+        H = H - cross2(np.nan_to_num(e.point), f) - np.nan_to_num(e.moment)
+    return F, H - cross2(point, F)
+
+
+def joint_powers(body: Body, moment: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """Power of each net joint moment (W): M · (ω_distal - ω_proximal) (Winter 2009, §5.2).
+
+    moment: (n, J) as from :func:`joint_loads`; omega: (n, S) segment angular velocities.
+    Positive power: the muscles at the joint generate energy; negative: they absorb it.
+    """
+    out = np.empty_like(moment)
+    for k, j in enumerate(body.joints):
+        out[:, k] = moment[:, k] * (omega[:, body.index(j.child)] - omega[:, body.index(j.parent)])
+    return out
