@@ -8,7 +8,8 @@ from PIL import Image
 from sim.body import build_body, standing_angles
 from sim.whatif.compare import aligned_curves
 from worker.plots.animation import encode_gif, encode_video, stick_figure_frames
-from worker.plots.whatif_plots import comparison_png, joint_loads_png, metric_vs_parameter_png
+from service.compare.figure import comparison_png
+from worker.plots.whatif_plots import joint_loads_png, metric_vs_parameter_png
 
 
 def _result(body, lift=0.0, n=101):
