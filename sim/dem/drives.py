@@ -1,0 +1,261 @@
+"""What moves the joints: muscle torque profiles, joint-angle tracking and range limits.
+
+Every joint moment is internal: it acts on the child segment and, reversed, on the parent (so it
+can turn the body's parts but never move its centre of mass).  A joint angle is
+``φ = θ_child − θ_parent`` (rad, counter-clockwise), the angle of the distal segment against the
+proximal one; it is 0 for every joint but the ankle when standing upright (see
+:func:`sim.body.standing_angles`).
+
+* :class:`TorqueDrive`: torque samples per joint (N m on the child), linear in between, zero
+  outside the sampled interval (the muscle stops).
+* :class:`AngleTracking`: PD control towards target joint-angle curves,
+  ``τ = kp (φ* − φ) + kd (φ̇* − φ̇)``, targets held outside their interval.  Gains default to a
+  natural frequency and damping ratio for the two segments' inertias about the joint.
+* joint range limits: stiff one-sided torsional springs (:func:`anatomical_limits`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from ..body import Body, standing_angles
+from .stiffness import G
+
+
+def _samples(name: str, t, values: Mapping[str, Sequence[float]]) -> tuple[np.ndarray, dict]:
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size == 0:
+        raise ValueError(f"{name}: t must be a non-empty 1-D sequence of times (s)")
+    if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        raise ValueError(f"{name}: t must be finite and strictly increasing")
+    out = {}
+    for joint, v in values.items():
+        v = np.asarray(v, dtype=float)
+        if v.shape != t.shape:
+            raise ValueError(f"{name}: joint {joint!r} has {v.size} samples but t has {t.size}")
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"{name}: joint {joint!r} has non-finite samples")
+        out[joint] = v
+    return t, out
+
+
+def _check_joints(name: str, body: Body, joints) -> None:
+    unknown = [j for j in joints if j not in body.joint_names]
+    if unknown:
+        raise ValueError(f"{name}: unknown joint(s) {unknown}; this body's joints are {body.joint_names}")
+
+
+@dataclass(frozen=True, eq=False)
+class TorqueDrive:
+    """Muscle torque samples: ``torques[joint][i]`` (N m, on the child) at time ``t[i]`` (s)."""
+
+    t: np.ndarray
+    torques: Mapping[str, np.ndarray]
+
+    def __init__(self, t, torques: Mapping[str, Sequence[float]]):
+        t, v = _samples("TorqueDrive", t, torques)
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "torques", v)
+
+    def scaled(self, factors: Mapping[str, float]) -> "TorqueDrive":
+        """The same drive with each named joint's torque multiplied by its factor."""
+        return TorqueDrive(self.t, {j: v * float(factors.get(j, 1.0)) for j, v in self.torques.items()})
+
+    def shifted(self, shifts_s: Mapping[str, float]) -> "TorqueDrive":
+        """The same drive with each named joint's profile moved later by its shift (s)."""
+        t_new = np.unique(np.concatenate([self.t] + [self.t + s for s in shifts_s.values()]))
+        return TorqueDrive(t_new, {j: _zero_outside(t_new, self.t + float(shifts_s.get(j, 0.0)), v)
+                                   for j, v in self.torques.items()})
+
+
+def _zero_outside(t_new: np.ndarray, t: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Samples v(t) resampled at t_new, linear inside and zero outside [t[0], t[-1]]."""
+    out = np.interp(t_new, t, v)
+    out[(t_new < t[0]) | (t_new > t[-1])] = 0.0
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class AngleTracking:
+    """PD tracking of joint angles φ* (rad) sampled at ``t`` (s).
+
+    gains: optional ``{joint: (kp N m/rad, kd N m s/rad)}``; joints without one get
+    ``kp = I (2π natural_hz)²`` and ``kd = 2 ζ √(kp I)`` with I the reduced inertia of the two
+    segments about the joint.
+    """
+
+    t: np.ndarray
+    angles: Mapping[str, np.ndarray]
+    natural_hz: float = 8.0
+    damping_ratio: float = 1.0
+    gains: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+
+    def __init__(self, t, angles: Mapping[str, Sequence[float]], *, natural_hz: float = 8.0,
+                 damping_ratio: float = 1.0, gains: Mapping[str, tuple[float, float]] | None = None):
+        t, v = _samples("AngleTracking", t, angles)
+        if not (0 < natural_hz < 1000):
+            raise ValueError(f"AngleTracking: natural_hz must be in (0, 1000), got {natural_hz}")
+        if not (0 <= damping_ratio < 100):
+            raise ValueError(f"AngleTracking: damping_ratio must be in [0, 100), got {damping_ratio}")
+        for j, g in (gains or {}).items():
+            if len(g) != 2 or not all(math.isfinite(x) and x >= 0 for x in g):
+                raise ValueError(f"AngleTracking: gains[{j!r}] must be (kp, kd) >= 0, got {g}")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "angles", v)
+        object.__setattr__(self, "natural_hz", float(natural_hz))
+        object.__setattr__(self, "damping_ratio", float(damping_ratio))
+        object.__setattr__(self, "gains", dict(gains or {}))
+
+    @classmethod
+    def hold(cls, body: Body, segment_angles: Sequence[float], **kw) -> "AngleTracking":
+        """Hold the joint angles of one pose (segment angles, rad) for ever."""
+        phi = joint_angles(body, np.asarray(segment_angles, float)[None, :])
+        return cls([0.0], {j: phi[:, i] for i, j in enumerate(body.joint_names)}, **kw)
+
+    @classmethod
+    def from_segment_angles(cls, body: Body, t, segment_angles: Mapping[str, Sequence[float]],
+                            joints: Sequence[str] | None = None, **kw) -> "AngleTracking":
+        """Track the joint angles implied by segment-angle curves (rad), e.g. a filmed jump's.
+
+        joints: the joints to track (default: every joint whose two segments are given).
+        """
+        missing = [s for s in segment_angles if s not in body.segment_names]
+        if missing:
+            raise ValueError(f"AngleTracking: unknown segment(s) {missing}; segments: {body.segment_names}")
+        out = {}
+        for jt in body.joints:
+            if joints is not None and jt.name not in joints:
+                continue
+            if jt.parent in segment_angles and jt.child in segment_angles:
+                out[jt.name] = (np.asarray(segment_angles[jt.child], float)
+                                - np.asarray(segment_angles[jt.parent], float))
+        if joints is not None:
+            _check_joints("AngleTracking", body, joints)
+            lacking = [j for j in joints if j not in out]
+            if lacking:
+                raise ValueError(f"AngleTracking: joint(s) {lacking} need both their segments' angles")
+        return cls(t, out, **kw)
+
+
+def joint_angles(body: Body, segment_angles: np.ndarray) -> np.ndarray:
+    """Joint angles φ = θ_child − θ_parent (rad), shape (..., m), from segment angles (..., n)."""
+    a = np.asarray(segment_angles, float)
+    out = np.zeros(a.shape[:-1] + (len(body.joints),))
+    for j, jt in enumerate(body.joints):
+        out[..., j] = a[..., body.index(jt.child)] - a[..., body.index(jt.parent)]
+    return out
+
+
+def inertia_about_joints(body: Body) -> np.ndarray:
+    """Reduced moment of inertia (kg m²) of each joint's two segments, each about the joint."""
+    out = np.zeros(len(body.joints))
+    for j, jt in enumerate(body.joints):
+        ip = []
+        for sname, local in ((jt.parent, jt.parent_local), (jt.child, jt.child_local)):
+            s = body.segment(sname)
+            r2 = float(np.sum((np.asarray(local) - np.asarray(s.com_local)) ** 2))
+            ip.append(s.inertia_kg_m2 + s.mass_kg * r2)
+        out[j] = ip[0] * ip[1] / (ip[0] + ip[1])
+    return out
+
+
+#: Ranges of motion (deg) relative to upright standing, φ − φ_standing, as (lowest, highest).
+#: Knee flexion and ankle plantar flexion are negative, hip, shoulder and elbow flexion and ankle
+#: dorsiflexion positive (x forward, counter-clockwise positive).
+ANATOMICAL_RANGE_DEG = {
+    "ankle": (-50.0, 35.0), "knee": (-160.0, 5.0), "hip": (-30.0, 150.0),
+    "shoulder": (-60.0, 180.0), "elbow": (-5.0, 150.0), "neck": (-60.0, 60.0),
+}
+#: Limit springs: this many body weights × 1 m of torque per radian beyond the limit.
+LIMIT_STIFFNESS_BW_M_PER_RAD = 50.0
+LIMIT_DAMPING_RATIO = 0.7
+
+
+def limit_arrays(body: Body, limits: Mapping[str, tuple[float, float]] | str | None) -> np.ndarray:
+    """Kernel array (m, 4) of joint range limits: lowest φ, highest φ (rad), stiffness, damping.
+
+    limits: ``"anatomical"`` (:data:`ANATOMICAL_RANGE_DEG` for the joints of the built-in models,
+    none for a custom chain), ``None`` (no limits) or ``{joint: (lowest, highest)}`` in rad of φ.
+    """
+    m = len(body.joints)
+    out = np.zeros((m, 4))
+    out[:, 0] = -np.inf
+    out[:, 1] = np.inf
+    if limits is None:
+        return out
+    if isinstance(limits, str):
+        if limits != "anatomical":
+            raise ValueError(f"joint_limits must be 'anatomical', None or {{joint: (lo, hi)}}, got {limits!r}")
+        if body.model not in ("hominoid6", "segments12"):
+            return out
+        stand = joint_angles(body, standing_angles(body))
+        ranges = {}
+        for j, jt in enumerate(body.joints):
+            lo, hi = ANATOMICAL_RANGE_DEG[jt.name.removesuffix("_far")]
+            ranges[jt.name] = (stand[j] + math.radians(lo), stand[j] + math.radians(hi))
+    else:
+        _check_joints("joint_limits", body, limits)
+        ranges = {}
+        for j, (lo, hi) in limits.items():
+            if not lo < hi:
+                raise ValueError(f"joint_limits[{j!r}]: the lowest angle {lo} must be below the highest {hi}")
+            ranges[j] = (float(lo), float(hi))
+    kappa = LIMIT_STIFFNESS_BW_M_PER_RAD * body.mass_kg * G
+    inertia = inertia_about_joints(body)
+    for j, jt in enumerate(body.joints):
+        if jt.name in ranges:
+            out[j] = (*ranges[jt.name], kappa, 2 * LIMIT_DAMPING_RATIO * math.sqrt(kappa * inertia[j]))
+    return out
+
+
+def drive_arrays(body: Body, drives: Sequence[TorqueDrive | AngleTracking]) -> dict[str, np.ndarray]:
+    """Kernel arrays of torque samples and tracking targets from any number of drives.
+
+    Several torque drives add up (on the union of their sample times, each zero outside its own
+    interval); a joint may be tracked by one :class:`AngleTracking` only.
+    """
+    m = len(body.joints)
+    index = {j: i for i, j in enumerate(body.joint_names)}
+    torques = [d for d in drives if isinstance(d, TorqueDrive)]
+    tracks = [d for d in drives if isinstance(d, AngleTracking)]
+    other = [d for d in drives if not isinstance(d, (TorqueDrive, AngleTracking))]
+    if other:
+        raise TypeError(f"a drive must be a TorqueDrive or an AngleTracking, got {type(other[0]).__name__}")
+    if torques:
+        tt = np.unique(np.concatenate([d.t for d in torques]))
+        tq = np.zeros((tt.size, m))
+        for d in torques:
+            _check_joints("TorqueDrive", body, d.torques)
+            for j, v in d.torques.items():
+                tq[:, index[j]] += _zero_outside(tt, d.t, v)
+    else:
+        tt, tq = np.zeros(0), np.zeros((0, m))
+    gains = np.zeros((m, 2))
+    if tracks:
+        ta = np.unique(np.concatenate([d.t for d in tracks]))
+        target = np.zeros((ta.size, m))
+        rate = np.zeros((ta.size, m))
+        inertia = inertia_about_joints(body)
+        seen: set[str] = set()
+        for d in tracks:
+            _check_joints("AngleTracking", body, d.angles)
+            twice = seen & set(d.angles)
+            if twice:
+                raise ValueError(f"joint(s) {sorted(twice)} are tracked by more than one AngleTracking")
+            seen |= set(d.angles)
+            for j, v in d.angles.items():
+                i = index[j]
+                target[:, i] = np.interp(ta, d.t, v)
+                dv = np.gradient(v, d.t) if d.t.size > 1 else np.zeros_like(v)
+                rate[:, i] = np.interp(ta, d.t, dv)
+                if j in d.gains:
+                    gains[i] = d.gains[j]
+                else:
+                    kp = inertia[i] * (2 * math.pi * d.natural_hz) ** 2
+                    gains[i] = (kp, 2 * d.damping_ratio * math.sqrt(kp * inertia[i]))
+    else:
+        ta, target, rate = np.zeros(0), np.zeros((0, m)), np.zeros((0, m))
+    return dict(torque_t=tt, torque=tq, target_t=ta, target=target, target_rate=rate, gains=gains)

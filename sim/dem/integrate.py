@@ -1,0 +1,179 @@
+"""The Python driver of the kernels: time step, output rate, chunks, progress and cancellation.
+
+Compiled code cannot be interrupted from Python, so a run is cut into chunks of about
+:data:`CHUNK_S` simulated seconds; between chunks the driver reports progress and honours a
+cancellation request.  A hard timeout remains the worker's business (a process kill).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from . import kernels
+from .model import DemModel
+from .state import State
+from .stiffness import TIME_STEP_SAFETY
+
+SCHEMES = {"paper": kernels.SCHEME_PAPER, "corrected": kernels.SCHEME_CORRECTED}
+#: Simulated seconds per kernel call (progress and cancellation points).
+CHUNK_S = 0.05
+#: A joint gap beyond this (m) is an exploding state (the springs are built for 0.5 mm).
+RUNAWAY_GAP_M = 0.05
+#: Contact changes logged per run at step resolution.
+MAX_EVENTS = 256
+
+
+class SimulationError(RuntimeError):
+    """The state exploded or went non-finite; ``step``, ``time_s`` and ``where`` (joint or
+    segment name) say where."""
+
+    def __init__(self, message: str, step: int, time_s: float, where: str):
+        super().__init__(message)
+        self.step, self.time_s, self.where = step, time_s, where
+
+
+class SimulationCancelled(RuntimeError):
+    """The caller asked the run to stop (between two chunks)."""
+
+
+@dataclass(frozen=True, eq=False)
+class RawRun:
+    """Kernel outputs of one run at the output rate, plus the final state and contact events."""
+
+    dt_s: float
+    t: np.ndarray
+    positions: np.ndarray
+    angles: np.ndarray
+    velocities: np.ndarray
+    angular_velocities: np.ndarray
+    joint_forces: np.ndarray
+    joint_moments: np.ndarray
+    contact_forces: np.ndarray
+    events: np.ndarray
+    final: State
+    final_springs: np.ndarray
+
+
+def time_step(model: DemModel, output_hz: float, dt_s: float | None = None) -> tuple[float, int]:
+    """The time step (s) and the number of steps per output sample.
+
+    Without ``dt_s``: the largest step below ``TIME_STEP_SAFETY`` × the stability limit that
+    divides the output interval.  A ``dt_s`` above the limit is refused.
+    """
+    if not (output_hz > 0 and math.isfinite(output_hz)):
+        raise ValueError(f"output_hz must be a positive number, got {output_hz}")
+    limit = model.stability_limit_s()
+    interval = 1.0 / output_hz
+    if dt_s is None:
+        dt_max = TIME_STEP_SAFETY * limit
+    else:
+        if not (dt_s > 0 and math.isfinite(dt_s)):
+            raise ValueError(f"dt_s must be a positive number, got {dt_s}")
+        if dt_s > limit:
+            raise ValueError(f"dt_s = {dt_s:.3g} s is above the stability limit of this body, "
+                             f"{limit:.3g} s (Δt < 2/ω_max, less with damping): use dt_s <= "
+                             f"{limit:.3g} s, or leave dt_s out to get {TIME_STEP_SAFETY} of the limit")
+        dt_max = dt_s
+    every = max(1, math.ceil(interval / dt_max * (1 - 1e-12)))
+    return interval / every, every
+
+
+def _cancelled(cancel) -> bool:
+    if cancel is None:
+        return False
+    if hasattr(cancel, "is_set"):
+        return bool(cancel.is_set())
+    return bool(cancel())
+
+
+def run(model: DemModel, state: State, *, duration_s: float, output_hz: float,
+        dt_s: float | None = None, scheme: str = "corrected",
+        progress: Callable[[float], None] | None = None, cancel=None) -> RawRun:
+    """Integrate ``model`` from ``state`` for ``duration_s`` (s), output every 1/``output_hz`` s.
+
+    progress: called with the fraction done (0…1) after each chunk.
+    cancel: a ``threading.Event`` or a callable returning True to stop (raises
+        :class:`SimulationCancelled`).
+    Raises :class:`SimulationError` naming the step and the joint or segment where the state
+    explodes or goes non-finite; nothing non-finite is ever returned.
+    """
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheme must be one of {sorted(SCHEMES)}, got {scheme!r}")
+    if not (duration_s > 0 and math.isfinite(duration_s)):
+        raise ValueError(f"duration_s must be a positive number, got {duration_s}")
+    dt, every = time_step(model, output_hz, dt_s)
+    n_out = max(1, round(duration_s * output_hz))
+    n_steps = n_out * every
+    n, m, q = len(model.mass), len(model.joint_seg), len(model.contact_seg)
+    s = n_out + 1
+    out = dict(t=np.zeros(s), pos=np.zeros((s, n, 2)), th=np.zeros((s, n)), vel=np.zeros((s, n, 2)),
+               om=np.zeros((s, n)), jf=np.zeros((s, m, 2)), jm=np.zeros((s, m)), cf=np.zeros((s, q, 2)))
+    pos = np.array(state.positions, dtype=float, order="C")
+    th = np.array(state.angles, dtype=float)
+    vel = np.array(state.velocities, dtype=float, order="C")
+    om = np.array(state.angular_velocities, dtype=float)
+    spring = np.zeros((m, 2))
+    gap = np.zeros((m, 2))
+    friction = np.zeros(q)
+    contact_flag = np.zeros(1, dtype=np.int64)
+    events = np.zeros((MAX_EVENTS, kernels.EVENT_COLUMNS))
+    n_events = np.zeros(1, dtype=np.int64)
+    chunk = max(every, int(round(CHUNK_S / dt)))
+    params = model.parameter_arrays()
+    t0 = float(state.time_s)
+    done = 0
+    while done < n_steps:
+        if _cancelled(cancel):
+            raise SimulationCancelled(f"simulation cancelled at t = {t0 + done * dt:.4f} s")
+        todo = min(chunk, n_steps - done)
+        status = kernels._advance(done, todo, every, done + todo == n_steps, t0, dt,
+                                  SCHEMES[scheme], model.gravity, RUNAWAY_GAP_M, *params,
+                                  pos, th, vel, om, spring, gap, friction, contact_flag,
+                                  out["t"], out["pos"], out["th"], out["vel"], out["om"],
+                                  out["jf"], out["jm"], out["cf"], events, n_events)
+        if status[0] != kernels.STATUS_OK:
+            raise _explosion(model, int(status[0]), int(status[1]), int(status[2]), t0, dt,
+                             pos, th)
+        done += todo
+        if progress is not None:
+            progress(done / n_steps)
+    final = State(pos, th, vel, om, t0 + n_steps * dt)
+    return RawRun(dt, out["t"], out["pos"], out["th"], out["vel"], out["om"], out["jf"], out["jm"],
+                  out["cf"], events[: n_events[0]].copy(), final, spring)
+
+
+def joint_gaps(model: DemModel, positions: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Distance (m) between the two joint points of every joint, shape (..., m)."""
+    positions = np.asarray(positions, float)
+    angles = np.asarray(angles, float)
+    out = np.zeros(angles.shape[:-1] + (len(model.joint_seg),))
+    for j, (p, c) in enumerate(model.joint_seg):
+        def world(i, r):
+            cs, sn = np.cos(angles[..., i]), np.sin(angles[..., i])
+            return np.stack([positions[..., i, 0] + cs * r[0] - sn * r[1],
+                             positions[..., i, 1] + sn * r[0] + cs * r[1]], -1)
+        xc = world(c, model.joint_r[j, 2:])
+        xp = world(p, model.joint_r[j, :2]) if p >= 0 else model.joint_r[j, :2]
+        out[..., j] = np.hypot(*np.moveaxis(xc - xp, -1, 0))
+    return out
+
+
+def _explosion(model: DemModel, code: int, step: int, index: int, t0: float, dt: float,
+               pos: np.ndarray, th: np.ndarray) -> SimulationError:
+    t = t0 + step * dt
+    if code == kernels.STATUS_JOINT_GAP:
+        name = model.joint_names[index]
+        gap = joint_gaps(model, pos, th)[index]
+        return SimulationError(
+            f"the simulation exploded at step {step} (t = {t:.5f} s): joint {name!r} opened by "
+            f"{gap:.3g} m (limit {RUNAWAY_GAP_M} m; the springs are built for 0.5 mm). The loads "
+            f"at that joint are far beyond a body's: lower the torques or tracking gains, or "
+            f"check the initial state", step, t, name)
+    name = model.body.segment_names[index]
+    return SimulationError(
+        f"the simulation exploded at step {step} (t = {t:.5f} s): segment {name!r} has a "
+        f"non-finite or runaway state (speed, spin or position beyond {kernels.RUNAWAY:g}). "
+        f"Check the drive and the initial state", step, t, name)

@@ -1,0 +1,134 @@
+"""A body turned into the plain arrays the kernels read: segments, joints, pins, drives, ground."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from ..body import Body, rotation
+from .contact import Ground, contact_arrays, default_contact_points
+from .drives import AngleTracking, TorqueDrive, drive_arrays, limit_arrays
+from .state import State
+from . import stiffness
+from .stiffness import G, joint_damping_n_s_m
+
+
+@dataclass(frozen=True)
+class Pin:
+    """A joint between a segment's point and the world, at ``at`` (m; default: where the point
+    is in the initial state).  Its spring and dashpot are those of the body's joints."""
+
+    segment: str
+    point: str
+    at: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class DemModel:
+    """Kernel arrays of one body (see :mod:`sim.dem.kernels` for their layout).
+
+    joint_names: the body's joints, then one entry per pin (the pinned point's name).
+    contact_points: (segment, point) of each ground-contact point.
+    """
+
+    body: Body
+    joint_names: tuple[str, ...]
+    contact_points: tuple[tuple[str, str], ...]
+    mass: np.ndarray
+    inertia: np.ndarray
+    joint_seg: np.ndarray
+    joint_r: np.ndarray
+    joint_kb: np.ndarray
+    limits: np.ndarray
+    torque_t: np.ndarray
+    torque: np.ndarray
+    target_t: np.ndarray
+    target: np.ndarray
+    target_rate: np.ndarray
+    gains: np.ndarray
+    contact_seg: np.ndarray
+    contact_r: np.ndarray
+    ground: np.ndarray
+    gravity: float = G
+
+    def parameter_arrays(self) -> tuple:
+        """The model arrays in the kernels' argument order (after the scalars)."""
+        return (self.mass, self.inertia, self.joint_seg, self.joint_r, self.joint_kb, self.limits,
+                self.torque_t, self.torque, self.target_t, self.target, self.target_rate, self.gains,
+                self.contact_seg, self.contact_r, self.ground)
+
+    def stability_limit_s(self) -> float:
+        """The largest stable time step (s), see :func:`sim.dem.stiffness.stability_limit_s`."""
+        return stiffness.stability_limit_s(self.mass, self.inertia, self.joint_seg, self.joint_r,
+                                 self.joint_kb, self.limits, self.gains, self.contact_seg,
+                                 self.contact_r, self.ground)
+
+
+def _drives(drive) -> list:
+    if drive is None:
+        return []
+    if isinstance(drive, (TorqueDrive, AngleTracking)):
+        return [drive]
+    return list(drive)
+
+
+def build_model(body: Body, state: State, *, drive=None, ground: Ground | None = None,
+                joint_limits: Mapping[str, tuple[float, float]] | str | None = "anatomical",
+                pins: Sequence[Pin] = (), contact_points: Sequence[tuple[str, str]] | None = None,
+                joint_stiffness_n_m: float | None = None, joint_damping_ratio: float | None = None,
+                gravity_m_s2: float = G) -> DemModel:
+    """The kernel arrays for ``body`` started from ``state`` (see :func:`sim.simulation.simulate`)."""
+    n, m = len(body.segments), len(body.joints)
+    mass, inertia = body.masses, body.inertias
+    k = stiffness.joint_stiffness_n_m(body.mass_kg) if joint_stiffness_n_m is None else float(joint_stiffness_n_m)
+    if not (k > 0 and math.isfinite(k)):
+        raise ValueError(f"joint_stiffness_n_m must be a positive number, got {joint_stiffness_n_m}")
+    ratio = {} if joint_damping_ratio is None else {"ratio": float(joint_damping_ratio)}
+    names = list(body.joint_names)
+    seg = np.zeros((m + len(pins), 2), dtype=np.int64)
+    r = np.zeros((m + len(pins), 4))
+    kb = np.zeros((m + len(pins), 2))
+    for j, jt in enumerate(body.joints):
+        p, c = body.index(jt.parent), body.index(jt.child)
+        seg[j] = (p, c)
+        r[j, :2] = np.asarray(jt.parent_local) - body.segments[p].com_local
+        r[j, 2:] = np.asarray(jt.child_local) - body.segments[c].com_local
+        kb[j] = (k, joint_damping_n_s_m(k, mass[p], mass[c], **ratio))
+    for e, pin in enumerate(pins, start=m):
+        if pin.segment not in body.segment_names:
+            raise ValueError(f"Pin: no segment {pin.segment!r}; segments: {body.segment_names}")
+        s = body.segment(pin.segment)
+        if pin.point not in s.points:
+            raise ValueError(f"Pin: segment {pin.segment!r} has no point {pin.point!r}; "
+                             f"its points: {sorted(s.points)}")
+        c = body.index(pin.segment)
+        local = np.asarray(s.points[pin.point]) - np.asarray(s.com_local)
+        at = (state.positions[c] + rotation(state.angles[c]) @ local) if pin.at is None else pin.at
+        seg[e] = (-1, c)
+        r[e, :2] = at
+        r[e, 2:] = local
+        kb[e] = (k, joint_damping_n_s_m(k, mass[c], None, **ratio))
+        names.append(pin.point if pin.point not in names else f"{pin.segment}.{pin.point}")
+    limits = np.vstack([limit_arrays(body, joint_limits), np.tile([-np.inf, np.inf, 0, 0], (len(pins), 1))])
+    d = drive_arrays(body, _drives(drive))
+    pad = len(pins)
+    for key in ("torque", "target", "target_rate", "gains"):
+        d[key] = np.hstack([d[key], np.zeros((d[key].shape[0], pad))]) if key != "gains" else \
+            np.vstack([d[key], np.zeros((pad, 2))])
+    if ground is None:
+        points: list[tuple[str, str]] = []
+        ground_arr = np.zeros(6)
+    else:
+        points = default_contact_points(body) if contact_points is None else list(contact_points)
+        ground_arr = ground.parameters(body.mass_kg)
+    cseg, cr = contact_arrays(body, points)
+    if not (gravity_m_s2 >= 0 and math.isfinite(gravity_m_s2)):
+        raise ValueError(f"gravity_m_s2 must be a non-negative number, got {gravity_m_s2}")
+    return DemModel(body, tuple(names), tuple(points), np.ascontiguousarray(mass, float),
+                    np.ascontiguousarray(inertia, float), seg, r, kb, limits,
+                    d["torque_t"], np.ascontiguousarray(d["torque"]), d["target_t"],
+                    np.ascontiguousarray(d["target"]), np.ascontiguousarray(d["target_rate"]),
+                    np.ascontiguousarray(d["gains"]), cseg, cr, ground_arr, float(gravity_m_s2))
+

@@ -1,0 +1,286 @@
+"""Simulating a jump: the distinct-element method of Cole et al. (skating paper), in 2-D.
+
+Every segment is its own rigid body (eqs 1-2); the joints are weightless spring-dashpot pairs at
+the segment ends whose force grows incrementally (eqs 3-11); muscle torques act at the joints,
+equal and opposite on the two segments; the feet touch the floor at heel and toe.  A notebook
+session reads::
+
+    from sim import build_body, initial_state, AngleTracking, TorqueDrive, Ground, simulate
+    body = build_body("hominoid6", mass_kg=60, height_m=1.65, sex="female")
+    state = initial_state(body, com_velocity=(2.0, 0.0))
+    drive = [AngleTracking.hold(body, state.angles), TorqueDrive([0, 0.2], {"knee": [0, 300]})]
+    result = simulate(body, state, drive, duration_s=1.5, ground=Ground.ice())
+    result.metrics["jump_height_m"], result.com[-1], result.joint("knee")["fy"].max()
+
+Two increment schemes for the joint springs (``scheme``):
+
+``"corrected"`` (default)
+    the spring grows by k × the actual change of the end-point gap over the step, the dashpot acts
+    along the gap: joint forces are central, so angular momentum about the CoM is conserved to
+    round-off in flight.
+``"paper"``
+    exactly eqs 5 and 7: the increment is k × the relative end-point velocity × Δt and the
+    dashpot acts on the whole relative velocity.  Its forces are not along the gap, and angular
+    momentum drifts at first order in Δt (1-5 % over a flight): kept to reproduce the paper.
+"""
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from .body import Body
+from .dem.contact import FRICTION_ICE, FRICTION_TRACK, Ground
+from .dem.drives import ANATOMICAL_RANGE_DEG, AngleTracking, TorqueDrive, joint_angles
+from .dem.integrate import SimulationCancelled, SimulationError, joint_gaps, run
+from .dem.model import DemModel, Pin, build_model
+from .dem.state import State, initial_state, state_from_markers
+from .dem.stiffness import G
+from .metrics import jump_metrics
+from .phases import Phase, jump_phases, phase
+
+__all__ = [
+    "ANATOMICAL_RANGE_DEG", "AngleTracking", "FRICTION_ICE", "FRICTION_TRACK", "Ground", "Pin",
+    "SimulationCancelled", "SimulationError", "SimulationResult", "State", "TorqueDrive",
+    "initial_state", "joint_angles", "simulate", "simulate_batch", "stability_limit_s",
+    "state_from_markers",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """A simulated jump at the output rate.  Arrays have one row per sample time ``t`` (s).
+
+    Per segment (body order, :attr:`segment_names`): ``positions`` (S, n, 2) CoM (m), ``angles``
+    (S, n) rad, ``velocities`` (S, n, 2) m/s, ``angular_velocities`` (S, n) rad/s.
+    Per joint (:attr:`joint_names`; pins last): ``joint_forces`` (S, m, 2) N and ``joint_moments``
+    (S, m) N m that the proximal segment exerts on the distal one (counter-clockwise positive),
+    ``joint_gaps`` (S, m) m.  Ground: ``contact_forces`` (S, q, 2) per contact point
+    (:attr:`contact_points`), ``ground_reaction`` (S, 2) their sum, ``contact`` (S,) bool.
+    Whole body: ``com``, ``com_velocity`` (S, 2), ``angular_momentum`` (S,) about the CoM
+    (kg m²/s), ``kinetic_energy`` and ``potential_energy`` (S,) J (gravity, from y = 0).
+    ``phases``, ``events`` (take-off and landing at step resolution: time, CoM position and
+    velocity), ``metrics`` (the contract's names, :func:`sim.metrics.jump_metrics`),
+    ``final_state`` (to go on from), ``dt_s``, ``scheme``.
+    """
+
+    body: Body
+    model: DemModel
+    scheme: str
+    dt_s: float
+    t: np.ndarray
+    positions: np.ndarray
+    angles: np.ndarray
+    velocities: np.ndarray
+    angular_velocities: np.ndarray
+    joint_forces: np.ndarray
+    joint_moments: np.ndarray
+    joint_gaps: np.ndarray
+    contact_forces: np.ndarray
+    ground_reaction: np.ndarray
+    contact: np.ndarray
+    com: np.ndarray
+    com_velocity: np.ndarray
+    angular_momentum: np.ndarray
+    kinetic_energy: np.ndarray
+    potential_energy: np.ndarray
+    phases: list[Phase]
+    events: dict[str, dict | None]
+    metrics: dict[str, Any]
+    final_state: State
+
+    @property
+    def segment_names(self) -> list[str]:
+        return self.body.segment_names
+
+    @property
+    def joint_names(self) -> list[str]:
+        return list(self.model.joint_names)
+
+    @property
+    def contact_points(self) -> list[tuple[str, str]]:
+        return list(self.model.contact_points)
+
+    def segment(self, name: str) -> dict[str, np.ndarray]:
+        """One segment's curves: ``x, y`` (CoM, m), ``angle`` (rad), ``vx, vy``, ``omega``."""
+        if name not in self.segment_names:
+            raise KeyError(f"no segment {name!r}; segments: {self.segment_names}")
+        i = self.body.index(name)
+        return {"x": self.positions[:, i, 0], "y": self.positions[:, i, 1], "angle": self.angles[:, i],
+                "vx": self.velocities[:, i, 0], "vy": self.velocities[:, i, 1],
+                "omega": self.angular_velocities[:, i]}
+
+    def joint(self, name: str) -> dict[str, np.ndarray]:
+        """One joint's load on its distal segment: ``fx, fy`` (N), ``moment`` (N m), ``gap`` (m)."""
+        if name not in self.joint_names:
+            raise KeyError(f"no joint {name!r}; joints: {self.joint_names}")
+        j = self.joint_names.index(name)
+        return {"fx": self.joint_forces[:, j, 0], "fy": self.joint_forces[:, j, 1],
+                "moment": self.joint_moments[:, j], "gap": self.joint_gaps[:, j]}
+
+    def to_contract(self) -> dict[str, Any]:
+        """The result in the API contract's shape (lists of floats), as an analysis has it."""
+        def f(a):
+            return [float(x) for x in np.asarray(a)]
+        return {
+            "model": self.body.model,
+            "t": f(self.t),
+            "com": {"x": f(self.com[:, 0]), "y": f(self.com[:, 1]),
+                    "vx": f(self.com_velocity[:, 0]), "vy": f(self.com_velocity[:, 1])},
+            "segments": {s: {k: f(v) for k, v in self.segment(s).items()} for s in self.segment_names},
+            "joints": {j: {k: f(v) for k, v in self.joint(j).items() if k != "gap"}
+                       for j in self.joint_names},
+            "ground_reaction": {"fx": f(self.ground_reaction[:, 0]), "fy": f(self.ground_reaction[:, 1])},
+            "angular_momentum": f(self.angular_momentum),
+            "energy": {"kinetic": f(self.kinetic_energy), "potential": f(self.potential_energy)},
+            "phases": [p.to_contract() for p in self.phases],
+            "events": self.events,
+            "metrics": self.metrics,
+        }
+
+
+def stability_limit_s(body: Body, state: State | None = None, drive=None, **options) -> float:
+    """The largest stable time step (s) of ``body`` with these options (as for :func:`simulate`)."""
+    state = initial_state(body) if state is None else state
+    return build_model(body, state, drive=drive, **options).stability_limit_s()
+
+
+def _event(rows: np.ndarray, kind: int, near: float | None, tolerance: float) -> dict | None:
+    if near is None or rows.size == 0:
+        return None
+    rows = rows[rows[:, 1] == kind]
+    if rows.size == 0:
+        return None
+    i = int(np.argmin(np.abs(rows[:, 0] - near)))
+    if abs(rows[i, 0] - near) > tolerance:
+        return None
+    return {"t_s": float(rows[i, 0]), "com": [float(rows[i, 2]), float(rows[i, 3])],
+            "com_velocity": [float(rows[i, 4]), float(rows[i, 5])]}
+
+
+def simulate(body: Body, state: State, drive: TorqueDrive | AngleTracking | Sequence | None = None, *,
+             duration_s: float, output_hz: float = 500.0, dt_s: float | None = None,
+             scheme: str = "corrected", ground: Ground | None = Ground(),
+             joint_limits: Mapping[str, tuple[float, float]] | str | None = "anatomical",
+             pins: Sequence[Pin] = (), contact_points: Sequence[tuple[str, str]] | None = None,
+             joint_stiffness_n_m: float | None = None, joint_damping_ratio: float | None = None,
+             gravity_m_s2: float = G, progress: Callable[[float], None] | None = None,
+             cancel=None) -> SimulationResult:
+    """Simulate ``body`` from ``state`` for ``duration_s`` (s).
+
+    drive: a :class:`TorqueDrive`, an :class:`AngleTracking`, a list of them, or None.
+    output_hz: samples per second of the result (the time step divides the interval).
+    dt_s: time step (s); default 0.8 of the stability limit.  A step above the limit is refused.
+    scheme: ``"corrected"`` (default) or ``"paper"`` (module docstring).
+    ground: the floor (default a track, μ 0.8; :meth:`Ground.ice` for skating); None for flight.
+    joint_limits: ``"anatomical"`` (default; built-in models only), None, or
+        ``{joint: (lowest, highest)}`` in rad of φ = θ_child − θ_parent.
+    pins: joints to the world (:class:`Pin`), e.g. a pendulum's pivot.
+    contact_points: (segment, point) that touch the floor; default every heel and toe.
+    joint_stiffness_n_m, joint_damping_ratio: override the springs derived from the body mass.
+    progress: called with the fraction done (0…1); cancel: Event or callable (between chunks).
+    Raises ValueError for bad input, :class:`SimulationError` when the state explodes (naming the
+    step and the joint or segment), :class:`SimulationCancelled` when cancelled.
+    """
+    if not isinstance(state, State):
+        raise TypeError(f"state must be a State (see initial_state), got {type(state).__name__}")
+    n = len(body.segments)
+    if state.positions.shape != (n, 2) or state.angles.shape != (n,):
+        raise ValueError(f"state has {state.angles.shape[0]} segments, body {body.model!r} has {n}")
+    model = build_model(body, state, drive=drive, ground=ground, joint_limits=joint_limits,
+                        pins=pins, contact_points=contact_points,
+                        joint_stiffness_n_m=joint_stiffness_n_m,
+                        joint_damping_ratio=joint_damping_ratio, gravity_m_s2=gravity_m_s2)
+    raw = run(model, state, duration_s=duration_s, output_hz=output_hz, dt_s=dt_s, scheme=scheme,
+              progress=progress, cancel=cancel)
+    return _result(body, model, scheme, raw, ground)
+
+
+def _result(body: Body, model: DemModel, scheme: str, raw, ground: Ground | None) -> SimulationResult:
+    masses, inertias = body.masses, body.inertias
+    total = masses.sum()
+    com = np.einsum("i,sij->sj", masses, raw.positions) / total
+    com_v = np.einsum("i,sij->sj", masses, raw.velocities) / total
+    r = raw.positions - com[:, None, :]
+    v = raw.velocities - com_v[:, None, :]
+    ang = (np.sum(masses * (r[..., 0] * v[..., 1] - r[..., 1] * v[..., 0]), axis=1)
+           + raw.angular_velocities @ inertias)
+    ke = 0.5 * (np.sum(masses * np.sum(raw.velocities ** 2, axis=-1), axis=1)
+                + (raw.angular_velocities ** 2) @ inertias)
+    pe = model.gravity * raw.positions[..., 1] @ masses
+    grf = raw.contact_forces.sum(axis=1)
+    contact = raw.contact_forces[..., 1].sum(axis=1) > 0.0
+    phases = jump_phases(raw.t, contact)
+    forces = {j: raw.joint_forces[:, i] for i, j in enumerate(body.joint_names)}
+    moments = {j: raw.joint_moments[:, i] for i, j in enumerate(body.joint_names)}
+    metrics = jump_metrics(raw.t, com, com_v, contact, forces, total * G,
+                           ground_y=0.0 if ground is None else ground.height_m,
+                           joint_moments=moments, ground_reaction=grf, phases=phases)
+    interval = float(raw.t[1] - raw.t[0]) if raw.t.size > 1 else raw.dt_s
+    flight, landing = phase(phases, "flight"), phase(phases, "landing")
+    events = {
+        "takeoff": _event(raw.events, 0, None if flight is None or flight.i_start == 0 else flight.t_start,
+                          interval),
+        "landing": _event(raw.events, 1, None if landing is None else landing.t_start, interval),
+    }
+    gaps = joint_gaps(model, raw.positions, raw.angles)
+    return SimulationResult(body, model, scheme, raw.dt_s, raw.t, raw.positions, raw.angles,
+                            raw.velocities, raw.angular_velocities, raw.joint_forces,
+                            raw.joint_moments, gaps, raw.contact_forces, grf, contact, com, com_v,
+                            ang, ke, pe, phases, events, metrics, raw.final)
+
+
+def _workers(workers: int | None) -> int:
+    if workers is not None:
+        if workers < 1:
+            raise ValueError(f"workers must be at least 1, got {workers}")
+        return int(workers)
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def simulate_batch(runs: Sequence[Mapping[str, Any]], *, workers: int | None = None,
+                   progress: Callable[[float], None] | None = None, cancel=None,
+                   on_error: str = "raise", **common) -> list[SimulationResult | SimulationError]:
+    """Many simulations at once, in parallel threads (the kernels release the GIL).
+
+    runs: one mapping of :func:`simulate` arguments per variant (``body``, ``state``, ``drive``,
+        ``duration_s`` …), laid over ``common``.  Each result is bit-identical to running that
+        variant alone.
+    workers: threads (default: the cores this process may use).
+    progress: called with the fraction of variants done; cancel: as for :func:`simulate`.
+    on_error: ``"raise"`` (the first failing variant's error) or ``"keep"`` (its
+        :class:`SimulationError` takes its place in the list).
+    """
+    if on_error not in ("raise", "keep"):
+        raise ValueError(f"on_error must be 'raise' or 'keep', got {on_error!r}")
+    jobs = [{**common, **r} for r in runs]
+    for i, job in enumerate(jobs):
+        for key in ("body", "state", "duration_s"):
+            if key not in job:
+                raise ValueError(f"simulate_batch: variant {i} lacks {key!r} (give it per variant or in common)")
+
+    def one(job):
+        args = dict(job)
+        body, state = args.pop("body"), args.pop("state")
+        drive = args.pop("drive", None)
+        try:
+            return simulate(body, state, drive, cancel=cancel, **args)
+        except SimulationError as e:
+            if on_error == "keep":
+                return e
+            raise
+
+    results: list = [None] * len(jobs)
+    with ThreadPoolExecutor(max_workers=_workers(workers)) as pool:
+        futures = [pool.submit(one, job) for job in jobs]
+        for k, fut in enumerate(futures):
+            results[k] = fut.result()
+            if progress is not None:
+                progress((k + 1) / len(jobs))
+    return results
