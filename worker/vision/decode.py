@@ -1,0 +1,144 @@
+"""Streaming decode of a clip with OpenCV: frames one by one, times from the capture rate.
+
+High-speed cameras often write 30 frames/s into the container while filming at 500, so frame times
+are ``t = frame / capture_fps`` and never the container's timestamps. The container's own timestamps
+are only read to warn about a variable frame rate.
+"""
+from __future__ import annotations
+
+import queue
+import threading
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from worker.vision.errors import UnreadableClipError
+
+
+@dataclass(frozen=True)
+class ClipInfo:
+    """What the container says about a clip."""
+
+    frames: int
+    width: int
+    height: int
+    container_fps: float
+
+
+def open_capture(path: str) -> cv2.VideoCapture:
+    """An opened ``cv2.VideoCapture`` on ``path`` (UnreadableClipError when OpenCV cannot open it)."""
+    cap = cv2.VideoCapture(str(path))
+    if not cap.isOpened():
+        raise UnreadableClipError(f"OpenCV cannot open the clip {path}: is it a video file?")
+    return cap
+
+
+def probe(path: str) -> ClipInfo:
+    """Frame count, size and container frame rate of the clip at ``path``."""
+    cap = open_capture(path)
+    try:
+        info = ClipInfo(int(cap.get(cv2.CAP_PROP_FRAME_COUNT)), int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)),
+                        int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT)), float(cap.get(cv2.CAP_PROP_FPS)))
+    finally:
+        cap.release()
+    return info
+
+
+def frame_times(frames: int, capture_fps: float) -> np.ndarray:
+    """Time of each frame (s) from the first: ``frame / capture_fps``."""
+    return np.arange(frames) / float(capture_fps)
+
+
+def read_frame(path: str, index: int) -> np.ndarray:
+    """Frame ``index`` (BGR uint8) of the clip; UnreadableClipError when it does not exist."""
+    cap = open_capture(path)
+    try:
+        cap.set(cv2.CAP_PROP_POS_FRAMES, index)
+        ok, frame = cap.read()
+    finally:
+        cap.release()
+    if not ok:
+        raise UnreadableClipError(f"frame {index} of {path} cannot be decoded")
+    return frame
+
+
+class FrameReader:
+    """Iterates the frames ``start, start+1, ...`` of a clip, decoding ahead in a background thread.
+
+    OpenCV releases the GIL while decoding, so on two cores decoding and tracking overlap. At most
+    ``prefetch`` frames wait in memory. After iteration, ``container_ms`` holds the container's
+    timestamp of each frame read (ms), for the variable-frame-rate check.
+    """
+
+    def __init__(self, path: str, start: int = 0, stop: int | None = None, prefetch: int = 8):
+        self.path, self.start, self.stop, self.prefetch = str(path), start, stop, prefetch
+        self.container_ms: list[float] = []
+
+    def __iter__(self) -> Iterator[tuple[int, np.ndarray]]:
+        cap = open_capture(self.path)
+        if self.start:
+            cap.set(cv2.CAP_PROP_POS_FRAMES, self.start)
+        frames: queue.Queue = queue.Queue(maxsize=self.prefetch)
+        stop_flag = threading.Event()
+        done = object()
+
+        def decode() -> None:
+            index = self.start
+            try:
+                while not stop_flag.is_set() and (self.stop is None or index < self.stop):
+                    ok, frame = cap.read()
+                    if not ok:
+                        break
+                    frames.put((index, frame, cap.get(cv2.CAP_PROP_POS_MSEC)))
+                    index += 1
+            finally:
+                frames.put(done)
+
+        thread = threading.Thread(target=decode, name="frame-decoder", daemon=True)
+        thread.start()
+        try:
+            while (item := frames.get()) is not done:
+                index, frame, ms = item
+                self.container_ms.append(ms)
+                yield index, frame
+        finally:
+            stop_flag.set()
+            while thread.is_alive():          # unblock a decoder waiting on a full queue
+                try:
+                    frames.get(timeout=0.05)
+                except queue.Empty:
+                    pass
+            thread.join()
+            cap.release()
+
+
+def iter_frames_backwards(path: str, start: int, stop: int = 0, chunk: int = 24) -> Iterator[tuple[int, np.ndarray]]:
+    """Frames ``start-1, start-2, ..., stop`` (in that order), decoded in chunks of ``chunk`` frames.
+
+    Each chunk is decoded forwards after a seek (OpenCV's FFmpeg seek is frame-accurate), then handed
+    out in reverse: memory stays at ``chunk`` frames whatever the clip's length.
+    """
+    hi = start
+    while hi > stop:
+        lo = max(stop, hi - chunk)
+        block = list(FrameReader(path, lo, hi, prefetch=chunk))
+        for index, frame in reversed(block):
+            yield index, frame
+        if len(block) != hi - lo:
+            raise UnreadableClipError(f"frames {lo}-{hi - 1} of {path} cannot be decoded")
+        hi = lo
+
+
+def variable_rate_warning(container_ms: list[float], tolerance: float = 0.05) -> str | None:
+    """A warning when the container's frame intervals vary by more than ``tolerance`` of their median."""
+    ms = np.asarray(container_ms, float)
+    if ms.size < 3:
+        return None
+    dt = np.diff(ms)
+    median = float(np.median(dt))
+    if median <= 0 or np.max(np.abs(dt - median)) <= tolerance * median:
+        return None
+    return ("the container reports a variable frame rate (frame intervals from "
+            f"{dt.min():.3g} to {dt.max():.3g} ms); times use capture_fps, one frame = 1/capture_fps")

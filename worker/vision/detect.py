@@ -1,0 +1,233 @@
+"""Colour blobs: HSV thresholds (with hue wrap), connected components, size and shape checks, and the
+sub-pixel centre of each blob.
+
+Centre convention: OpenCV's, pixel (row i, column j) has its centre at (x, y) = (j, i), so a
+centroid is the weighted mean of column and row indices, with no half-pixel offset.
+
+The centre of a blob is the centroid weighted by each pixel's *marker fraction* alpha (0-1): the
+projection of the pixel's chroma (colour minus its grey level) on the marker's chroma direction,
+scaled between the local background (median of a ring around the blob) and the marker's own inner
+pixels. Anti-aliased and motion-blurred edge pixels count by how much marker they hold, uneven light
+cancels (the scale is taken locally), and grey or dark surroundings weigh nothing.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from numba import njit
+
+from worker.vision.errors import ExtractionRequestError
+
+BLOB_MARGIN_PX = 5        # room around a blob's box for its edge pixels and background ring
+
+
+@dataclass(frozen=True)
+class HsvRange:
+    """A marker colour as OpenCV counts HSV (H 0-179, S and V 0-255); H wraps when low H > high H."""
+
+    low: tuple[int, int, int]
+    high: tuple[int, int, int]
+
+    @classmethod
+    def checked(cls, low, high, field: str = "hsv") -> "HsvRange":
+        """The range, or ExtractionRequestError naming the value out of OpenCV's HSV bounds."""
+        for which, triple in (("hsv_low", low), ("hsv_high", high)):
+            if len(triple) != 3:
+                raise ExtractionRequestError(f"{field}.{which} must be three numbers [h, s, v]", field=f"{field}.{which}")
+            for channel, value, top in zip("hsv", triple, (179, 255, 255)):
+                if not 0 <= value <= top:
+                    raise ExtractionRequestError(
+                        f"{field}.{which}: {channel.upper()} = {value} is outside OpenCV's range 0-{top}"
+                        + (" (OpenCV halves hue degrees: H = degrees / 2)" if channel == "h" else ""),
+                        field=f"{field}.{which}", code="hsv_out_of_range")
+        for channel in (1, 2):
+            if low[channel] > high[channel]:
+                raise ExtractionRequestError(
+                    f"{field}: hsv_low {'SV'[channel - 1]} = {low[channel]} is above hsv_high's {high[channel]}",
+                    field=field, code="hsv_out_of_range")
+        return cls(tuple(int(v) for v in low), tuple(int(v) for v in high))
+
+    @property
+    def wraps(self) -> bool:
+        return self.low[0] > self.high[0]
+
+    def mask(self, hsv: np.ndarray) -> np.ndarray:
+        """255 where an HSV image lies in the range, else 0 (two hue ranges when it wraps through 0)."""
+        if not self.wraps:
+            return cv2.inRange(hsv, self.low, self.high)
+        upper = cv2.inRange(hsv, self.low, (179, self.high[1], self.high[2]))
+        lower = cv2.inRange(hsv, (0, self.low[1], self.low[2]), self.high)
+        return cv2.bitwise_or(upper, lower)
+
+    def chroma_weights(self) -> np.ndarray:
+        """BGR weights w with ``bgr @ w`` = the pixel's chroma along this colour's hue (grey gives 0)."""
+        h_lo, h_hi = self.low[0], self.high[0] + (180 if self.wraps else 0)
+        hue = int(round((h_lo + h_hi) / 2)) % 180
+        bgr = cv2.cvtColor(np.uint8([[[hue, 255, 255]]]), cv2.COLOR_HSV2BGR)[0, 0].astype(np.float64)
+        direction = bgr - bgr.mean()
+        direction /= np.linalg.norm(direction)
+        return (direction - direction.sum() / 3.0).astype(np.float32)
+
+
+@dataclass(frozen=True)
+class Blob:
+    """One candidate marker: sub-pixel centre (px), marker area (px², sum of alpha), chroma contrast."""
+
+    x: float
+    y: float
+    area: float
+    contrast: float
+    at_image_edge: bool
+
+
+def find_blobs(frame: np.ndarray, colour: HsvRange, rect: tuple[int, int, int, int], *,
+               min_area_px: float = 4.0, max_area_px: float = 5000.0, min_fill: float = 0.3,
+               max_aspect: float = 3.5, weights: np.ndarray | None = None) -> list[Blob]:
+    """Blobs of ``colour`` inside ``rect = (x0, y0, x1, y1)`` of a BGR frame that pass the checks.
+
+    Checks: thresholded area between ``min_area_px`` and ``max_area_px``, filled fraction of the
+    bounding box at least ``min_fill``, box aspect at most ``max_aspect`` (thin streaks, edges of
+    coloured clothing and merged neighbours fail). A blob cut by the window's edge is left out:
+    callers size windows to hold a whole marker.
+    """
+    height, width = frame.shape[:2]
+    x0, y0, x1, y1 = max(rect[0], 0), max(rect[1], 0), min(rect[2], width), min(rect[3], height)
+    if x1 - x0 < 3 or y1 - y0 < 3:
+        return []
+    roi = frame[y0:y1, x0:x1]
+    mask = colour.mask(cv2.cvtColor(roi, cv2.COLOR_BGR2HSV))
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8, ltype=cv2.CV_32S)
+    if count == 1:
+        return []
+    if weights is None:
+        weights = colour.chroma_weights()
+    blobs = []
+    rh, rw = mask.shape
+    for label in range(1, count):
+        bx, by, bw, bh, area = stats[label]
+        if not min_area_px <= area <= max_area_px or area < min_fill * bw * bh:
+            continue
+        if max(bw, bh) > max_aspect * min(bw, bh):
+            continue
+        touches_window = bx == 0 or by == 0 or bx + bw == rw or by + bh == rh
+        at_image_edge = ((bx == 0 and x0 == 0) or (by == 0 and y0 == 0)
+                         or (bx + bw == rw and x1 == width) or (by + bh == rh and y1 == height))
+        if touches_window and not at_image_edge:
+            continue
+        blob = _weighted_centre(roi, weights, labels, label, (bx, by, bw, bh))
+        if blob is not None:
+            cx, cy, mass, contrast = blob
+            blobs.append(Blob(cx + x0, cy + y0, mass, contrast, bool(at_image_edge)))
+    return blobs
+
+
+def _offsets(size: int) -> np.ndarray:
+    """(dy, dx) offsets of OpenCV's elliptic structuring element of ``size`` x ``size``."""
+    ys, xs = np.nonzero(cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size)))
+    return np.stack([ys - size // 2, xs - size // 2], axis=1).astype(np.int64)
+
+
+_NEAR, _RING, _APART = _offsets(5), _offsets(9), _offsets(3)
+
+
+def _weighted_centre(roi: np.ndarray, weights: np.ndarray, labels: np.ndarray, label: int,
+                     box: tuple[int, int, int, int]) -> tuple[float, float, float, float] | None:
+    """(x, y, alpha sum, contrast) of one component, in the coordinates of the window ``roi``."""
+    out = _weighted_centre_kernel(roi, weights.astype(np.float64), labels, label, box[0], box[1], box[2], box[3],
+                                  BLOB_MARGIN_PX, _NEAR, _RING, _APART)
+    if out[2] <= 0.0:
+        return None
+    return float(out[0]), float(out[1]), float(out[2]), float(out[3])
+
+
+@njit(cache=True, nogil=True)
+def _dilate_into(mark: np.ndarray, src: np.ndarray, offsets: np.ndarray) -> None:
+    """mark |= dilation of the boolean image ``src`` by the structuring element ``offsets``."""
+    h, w = src.shape
+    for y in range(h):
+        for x in range(w):
+            if src[y, x]:
+                for k in range(offsets.shape[0]):
+                    yy, xx = y + offsets[k, 0], x + offsets[k, 1]
+                    if 0 <= yy < h and 0 <= xx < w:
+                        mark[yy, xx] = True
+
+
+@njit(cache=True, nogil=True)
+def _weighted_centre_kernel(roi, weights, labels, label, bx, by, bw, bh, margin, near_off, ring_off, apart_off):
+    """Alpha-weighted centroid of component ``label``: returns [x, y, alpha sum, contrast].
+
+    ``roi`` is the BGR window, ``weights`` the colour's chroma weights (s = bgr @ weights).
+    alpha = clip((s - s_bg) / (s_marker - s_bg), 0, 1) on the pixels within 2 px of the component
+    and away from other components; s_marker is the mean chroma of the component's inner pixels
+    (those whose 4 neighbours are in it too), s_bg the median chroma of the ring 3-4 px outside it.
+    """
+    rh, rw = labels.shape
+    sx0, sy0 = max(bx - margin, 0), max(by - margin, 0)
+    sx1, sy1 = min(bx + bw + margin, rw), min(by + bh + margin, rh)
+    h, w = sy1 - sy0, sx1 - sx0
+    chroma = np.empty((h, w))
+    for y in range(h):
+        for x in range(w):
+            chroma[y, x] = (roi[sy0 + y, sx0 + x, 0] * weights[0] + roi[sy0 + y, sx0 + x, 1] * weights[1]
+                            + roi[sy0 + y, sx0 + x, 2] * weights[2])
+    core = np.zeros((h, w), np.bool_)
+    other = np.zeros((h, w), np.bool_)
+    for y in range(h):
+        for x in range(w):
+            lab = labels[sy0 + y, sx0 + x]
+            core[y, x] = lab == label
+            other[y, x] = lab > 0 and lab != label
+    near = np.zeros((h, w), np.bool_)
+    wide = np.zeros((h, w), np.bool_)
+    apart = np.zeros((h, w), np.bool_)
+    _dilate_into(near, core, near_off)
+    _dilate_into(wide, core, ring_off)
+    _dilate_into(apart, other, apart_off)
+    inner_sum, inner_n = 0.0, 0
+    core_vals = np.empty(h * w, np.float64)
+    n_core = 0
+    ring_vals = np.empty(h * w, np.float64)
+    n_ring = 0
+    for y in range(h):
+        for x in range(w):
+            s = chroma[y, x]
+            if core[y, x]:
+                core_vals[n_core] = s
+                n_core += 1
+                if 0 < y < h - 1 and 0 < x < w - 1 and core[y - 1, x] and core[y + 1, x] \
+                        and core[y, x - 1] and core[y, x + 1]:
+                    inner_sum += s
+                    inner_n += 1
+            elif wide[y, x] and not near[y, x] and not apart[y, x]:
+                ring_vals[n_ring] = s
+                n_ring += 1
+    result = np.zeros(4)
+    if n_core == 0:
+        return result
+    s_marker = inner_sum / inner_n if inner_n > 0 else np.percentile(core_vals[:n_core], 75.0)
+    if n_ring > 0:
+        s_bg = np.median(ring_vals[:n_ring])
+    else:
+        s_bg = s_marker
+        for y in range(h):
+            for x in range(w):
+                s_bg = min(s_bg, chroma[y, x])
+    contrast = s_marker - s_bg
+    if contrast <= 1e-3:
+        return result
+    mass, mx, my = 0.0, 0.0, 0.0
+    for y in range(h):
+        for x in range(w):
+            if near[y, x] and not apart[y, x]:
+                a = (chroma[y, x] - s_bg) / contrast
+                if a > 0.0:
+                    a = min(a, 1.0)
+                    mass += a
+                    mx += a * (sx0 + x)
+                    my += a * (sy0 + y)
+    if mass > 0.0:
+        result[0], result[1], result[2], result[3] = mx / mass, my / mass, mass, contrast
+    return result

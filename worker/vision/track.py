@@ -1,0 +1,294 @@
+"""Seeded multi-marker tracking: predict, search a window, assign by minimum total cost.
+
+Each marker starts from its detection in the seed frame. In every following frame (forwards to the
+end, then backwards from the seed to the first frame) each marker's position is predicted at constant
+velocity (least-squares slope of its last few samples), blobs of its colour are searched for in a
+window around the prediction, and the markers of one colour are matched to the blobs by
+``scipy.optimize.linear_sum_assignment`` on the distance to the prediction, with a gate. A blob
+within reach of two markers of one colour (the two have merged, e.g. knees crossing) is given to
+neither; a blob of the wrong size (a merged pair, a marker half hidden) is not a marker. A marker
+not found stays ``NaN`` in that frame; one lost for longer than ``predict_frames`` is searched for
+in the whole frame (every ``reacquire_every`` frames) away from the markers still tracked.
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from worker.vision.detect import Blob, HsvRange, find_blobs
+from worker.vision.errors import ExtractionRequestError
+
+
+@dataclass(frozen=True)
+class MarkerSpec:
+    """A marker to track: its name and its colour."""
+
+    name: str
+    colour: HsvRange
+
+
+@dataclass(frozen=True)
+class TrackingSettings:
+    """Tuning of the tracker (pixels and frames)."""
+
+    seed_radius_px: float = 25.0         # how far from its seed a marker may be found in the seed frame
+    gate_px: float = 10.0                 # largest distance from the prediction to an accepted blob
+    gate_growth_px: float = 2.0           # the gate widens by this much per frame the marker is missed
+    predict_frames: int = 15              # frames a missed marker is still predicted before it is lost
+    history: int = 5                      # samples in the velocity fit
+    area_ratio: tuple[float, float] = (0.75, 1.35)   # accepted blob area / the marker's reference area
+    min_area_px: float = 6.0              # smallest marker (thresholded pixels)
+    reacquire_every: int = 5              # frames between whole-frame searches for a lost marker
+    reacquire_radius_px: float = 150.0    # a lost marker sharing its colour is looked for this near its last place
+
+
+@dataclass
+class _State:
+    """What the tracker knows about one marker."""
+
+    spec: MarkerSpec
+    group: int
+    samples: deque = field(default_factory=lambda: deque(maxlen=5))   # (step, x, y) of recent detections
+    areas: deque = field(default_factory=lambda: deque(maxlen=15))    # areas of recent detections
+    missed: int = 0
+
+    @property
+    def typical_area(self) -> float:
+        """The marker's area (px²) now: median of its recent detections."""
+        return float(np.median(self.areas))
+
+    @property
+    def last(self) -> np.ndarray:
+        return np.array(self.samples[-1][1:])
+
+    @property
+    def radius(self) -> float:
+        return float(np.sqrt(self.typical_area / np.pi))
+
+    def prediction(self, step: int) -> np.ndarray:
+        """Constant-velocity prediction (px) at ``step``: least-squares line through recent samples."""
+        s = np.asarray(self.samples, float)
+        if len(s) < 2:
+            return s[-1, 1:]
+        t = s[:, 0] - s[:, 0].mean()
+        velocity = (t @ (s[:, 1:] - s[:, 1:].mean(axis=0))) / (t @ t)
+        return s[-1, 1:] + velocity * (step - s[-1, 0])
+
+
+@dataclass
+class FrameResult:
+    """Detections of one frame, per marker: position (NaN when not found), blob area (px²), chroma
+    contrast and distance from the prediction as a fraction of the gate (NaN: found without one)."""
+
+    xy: np.ndarray         # (markers, 2) px
+    area: np.ndarray       # (markers,)
+    contrast: np.ndarray   # (markers,)
+    residual: np.ndarray   # (markers,)
+
+    @classmethod
+    def empty(cls, markers: int) -> "FrameResult":
+        return cls(np.full((markers, 2), np.nan), np.full(markers, np.nan), np.full(markers, np.nan),
+                   np.full(markers, np.nan))
+
+    def record(self, k: int, blob: Blob, residual: float) -> None:
+        self.xy[k] = blob.x, blob.y
+        self.area[k], self.contrast[k], self.residual[k] = blob.area, blob.contrast, residual
+
+    @classmethod
+    def of_blobs(cls, blobs: list[Blob]) -> "FrameResult":
+        out = cls.empty(len(blobs))
+        for k, b in enumerate(blobs):
+            out.record(k, b, 0.0)
+        return out
+
+
+def sample_quality(area: np.ndarray, contrast: np.ndarray, residual: np.ndarray) -> np.ndarray:
+    """Quality 0-1 of each detection in (frames, markers) arrays; 0 where nothing was found.
+
+    The product of three terms: area against the marker's median area over the clip (a half-hidden
+    or merged blob scores low: exp(-(ln ratio / 0.15)² / 2)), chroma contrast against the marker's
+    median, and distance from the prediction (residual as a fraction of the gate:
+    exp(-2 residual²); 0.5 for a marker found again without a prediction).
+    """
+    with np.errstate(invalid="ignore", divide="ignore"):
+        typical_area = np.nanmedian(np.where(np.isfinite(area), area, np.nan), axis=0)
+        typical_contrast = np.nanmedian(contrast, axis=0)
+        area_term = np.exp(-0.5 * (np.log(area / typical_area) / 0.15) ** 2)
+        contrast_term = np.minimum(1.0, contrast / typical_contrast)
+        residual_term = np.where(np.isfinite(residual), np.exp(-2.0 * residual ** 2), 0.5)
+    q = area_term * contrast_term * residual_term
+    return np.where(np.isfinite(q), q, 0.0)
+
+
+def implausible_areas(area: np.ndarray, bounds: tuple[float, float]) -> np.ndarray:
+    """True where a detection's area, against its marker's median over the clip, is outside ``bounds``."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = area / np.nanmedian(area, axis=0)
+    return np.isfinite(ratio) & ((ratio < bounds[0]) | (ratio > bounds[1]))
+
+
+def colour_groups(specs: list[MarkerSpec]) -> list[int]:
+    """Group index of each marker: markers with the same HSV range share one."""
+    groups: dict[HsvRange, int] = {}
+    return [groups.setdefault(s.colour, len(groups)) for s in specs]
+
+
+def seed_detections(frame: np.ndarray, specs: list[MarkerSpec], seeds: dict[str, tuple[float, float]] | None,
+                    settings: TrackingSettings = TrackingSettings()) -> list[Blob]:
+    """Each marker's blob in the seed frame (ExtractionRequestError when one cannot be found).
+
+    With a seed, the nearest blob of the marker's colour within ``seed_radius_px``; without (the
+    colour is the marker's own), the largest blob of that colour in the frame.
+    """
+    height, width = frame.shape[:2]
+    groups = colour_groups(specs)
+    found: list[Blob] = []
+    for spec, group in zip(specs, groups):
+        seed = (seeds or {}).get(spec.name)
+        if seed is None:
+            if groups.count(group) > 1:
+                shared = [s.name for s, g in zip(specs, groups) if g == group]
+                raise ExtractionRequestError(
+                    f"markers {', '.join(shared)} share one colour: give seed_positions_px for each of them",
+                    field="seed_positions_px", code="seeds_required")
+            blobs = find_blobs(frame, spec.colour, (0, 0, width, height), min_area_px=settings.min_area_px)
+            if not blobs:
+                raise ExtractionRequestError(
+                    f"no blob of marker {spec.name!r}'s colour is in the seed frame: check hsv_low/hsv_high "
+                    "or choose a seed frame where the marker is visible",
+                    field=f"markers.{spec.name}", code="marker_not_found")
+            found.append(max(blobs, key=lambda b: b.area))
+            continue
+        r = settings.seed_radius_px
+        x, y = seed
+        rect = (int(x - r - 20), int(y - r - 20), int(x + r + 21), int(y + r + 21))
+        blobs = [b for b in find_blobs(frame, spec.colour, rect, min_area_px=settings.min_area_px)
+                 if np.hypot(b.x - x, b.y - y) <= r]
+        if not blobs:
+            raise ExtractionRequestError(
+                f"no marker of {spec.name!r}'s colour within {r:g} px of its seed ({x:.0f}, {y:.0f}): "
+                "move the seed onto the marker or widen the HSV range",
+                field=f"seed_positions_px.{spec.name}", code="marker_not_found")
+        found.append(min(blobs, key=lambda b: np.hypot(b.x - x, b.y - y)))
+    for i in range(len(found)):
+        for j in range(i):
+            if groups[i] == groups[j] and np.hypot(found[i].x - found[j].x, found[i].y - found[j].y) < 1.0:
+                raise ExtractionRequestError(
+                    f"the seeds of {specs[j].name!r} and {specs[i].name!r} find the same blob: choose a seed "
+                    "frame where the two markers are apart", field="seed_positions_px", code="seeds_same_marker")
+    return found
+
+
+class Tracker:
+    """Tracks markers frame by frame from their seed detections (in either direction of time)."""
+
+    def __init__(self, specs: list[MarkerSpec], seeds: list[Blob], frame_shape: tuple[int, int],
+                 settings: TrackingSettings = TrackingSettings(),
+                 prior: list[tuple[int, float, float]] | None = None):
+        """``prior`` optionally gives each marker one earlier sample ``(step, x, y)`` (a velocity)."""
+        self.specs, self.settings = specs, settings
+        self.height, self.width = frame_shape[:2]
+        self.groups = colour_groups(specs)
+        self.weights = {s.colour: s.colour.chroma_weights() for s in specs}
+        self.states = []
+        for k, (spec, blob) in enumerate(zip(specs, seeds)):
+            state = _State(spec, self.groups[k], deque(maxlen=settings.history))
+            state.areas.append(blob.area)
+            if prior is not None and prior[k] is not None and np.all(np.isfinite(prior[k][1:])):
+                state.samples.append(prior[k])
+            state.samples.append((0, blob.x, blob.y))
+            self.states.append(state)
+        self.step_index = 0
+
+    def step(self, frame: np.ndarray) -> FrameResult:
+        """Detect every marker in the next frame."""
+        self.step_index += 1
+        n = len(self.states)
+        out = FrameResult.empty(n)
+        for group in sorted(set(self.groups)):
+            members = [k for k in range(n) if self.groups[k] == group]
+            tracked = [k for k in members if self.states[k].missed <= self.settings.predict_frames]
+            if tracked:
+                self._match(frame, tracked, out)
+            lost = [k for k in members if self.states[k].missed > self.settings.predict_frames]
+            if lost and self.step_index % self.settings.reacquire_every == 0:
+                self._reacquire(frame, lost, members, out)
+        for k, state in enumerate(self.states):
+            if np.isfinite(out.xy[k, 0]):
+                state.samples.append((self.step_index, out.xy[k, 0], out.xy[k, 1]))
+                state.areas.append(out.area[k])
+                state.missed = 0
+            else:
+                state.missed += 1
+        return out
+
+    def _gate(self, state: _State) -> float:
+        return self.settings.gate_px + self.settings.gate_growth_px * state.missed
+
+    def _match(self, frame, tracked, out: FrameResult) -> None:
+        """Assign blobs found near the predictions of the ``tracked`` markers of one colour."""
+        st = self.settings
+        predictions = np.array([self.states[k].prediction(self.step_index) for k in tracked])
+        colour = self.states[tracked[0]].spec.colour
+        blobs: list[Blob] = []
+        for k, (px, py) in zip(tracked, predictions):
+            state = self.states[k]
+            half = self._gate(state) + 2.0 * state.radius + 6.0
+            rect = (int(px - half), int(py - half), int(px + half) + 1, int(py + half) + 1)
+            for b in find_blobs(frame, colour, rect, min_area_px=st.min_area_px, weights=self.weights[colour]):
+                if not any(abs(b.x - o.x) < 0.5 and abs(b.y - o.y) < 0.5 for o in blobs):
+                    blobs.append(b)
+        if not blobs:
+            return
+        bxy = np.array([[b.x, b.y] for b in blobs])
+        dist = np.linalg.norm(predictions[:, None, :] - bxy[None, :, :], axis=2)
+        big = 1e6
+        cost = dist.copy()
+        for i, k in enumerate(tracked):
+            state = self.states[k]
+            for j, b in enumerate(blobs):
+                ratio = b.area / state.typical_area
+                if dist[i, j] > self._gate(state) or not st.area_ratio[0] <= ratio <= st.area_ratio[1] \
+                        or b.at_image_edge:
+                    cost[i, j] = big
+        rows, cols = linear_sum_assignment(cost)
+        assigned = {i: j for i, j in zip(rows, cols) if cost[i, j] < big}
+        for i, j in assigned.items():
+            b = blobs[j]
+            # A blob also within reach of an unmatched marker of this colour may be the two merged.
+            rival = [i2 for i2 in range(len(tracked)) if i2 != i and i2 not in assigned
+                     and dist[i2, j] < 2.0 * self.states[tracked[i2]].radius + self._gate(self.states[tracked[i2]])]
+            if rival:
+                continue
+            out.record(tracked[i], b, dist[i, j] / self._gate(self.states[tracked[i]]))
+
+    def _reacquire(self, frame, lost, members, out: FrameResult) -> None:
+        """Look for lost markers in the whole frame, away from the markers of their colour still seen."""
+        st = self.settings
+        colour = self.states[lost[0]].spec.colour
+        blobs = find_blobs(frame, colour, (0, 0, self.width, self.height), min_area_px=st.min_area_px,
+                           weights=self.weights[colour])
+        taken = [out.xy[k] for k in members if np.isfinite(out.xy[k, 0])]
+        taken += [self.states[k].prediction(self.step_index) for k in members
+                  if k not in lost and not np.isfinite(out.xy[k, 0])]
+        for k in lost:
+            state = self.states[k]
+            free = []
+            for b in blobs:
+                ratio = b.area / state.typical_area
+                if b.at_image_edge or not st.area_ratio[0] <= ratio <= st.area_ratio[1]:
+                    continue
+                if any(np.hypot(b.x - t[0], b.y - t[1]) < 3 * state.radius + st.gate_px for t in taken):
+                    continue
+                distance = np.hypot(b.x - state.last[0], b.y - state.last[1])
+                if len(members) > 1 and distance > st.reacquire_radius_px:
+                    continue
+                free.append((distance, b))
+            if free:
+                distance, b = min(free, key=lambda item: item[0])
+                out.record(k, b, np.nan)
+                taken.append(np.array([b.x, b.y]))
+                state.samples.clear()            # the old velocity says nothing after a loss
