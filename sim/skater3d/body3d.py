@@ -1,0 +1,333 @@
+"""The 3-D segmented skater: nine rigid segments with full inertia tensors from de Leva (1996).
+
+Segments (each its own rigid body, the skating paper's "distinct elements"):
+
+* ``trunk`` — trunk (MIDS→MIDH) with the head (VERT→CERV) on its axis;
+* ``upper_arm_left``/``_right`` (SJC→EJC), ``forearm_left``/``_right`` (EJC→WJC with the hand
+  WJC→MET3 beyond the wrist);
+* ``thigh_left``/``_right`` (HJC→KJC), ``shank_left``/``_right`` (KJC→LMAL with the foot
+  HEEL→TTIP under the ankle, the skate blade at the sole).
+
+Joints (named after the marker at the proximal end of the distal segment, as in the API):
+``shoulder_*``, ``elbow_*``, ``hip_*``, ``knee_*`` — ball joints, spring-dashpot pairs at the
+segment end points (paper eqs 3-11).
+
+Frames.  World: x forward (direction of travel), y up, z to the skater's right when facing +x.
+Every segment is first described in the *reference* (standing) posture in world axes; its inertia
+tensor there is the sum of its de Leva pieces,
+
+    I_piece = diag(m (r_sag L)², m (r_long L)², m (r_trans L)²)       (axes x, y, z)
+
+(Zatsiorsky's sagittal axis is antero-posterior, the transverse one medio-lateral; for the foot,
+whose long axis is x, the roles of x and y swap), shifted to the segment's CoM by the parallel-axis
+theorem.  The segment's *body frame* is its principal frame: ``axes`` holds the principal directions
+as columns (reference coordinates) and ``moments`` the principal moments, so that in the body frame
+Euler's equations are diagonal.  Named points (joint centres, vertex, hands, blades) are stored in
+body coordinates.
+
+Breadths, which de Leva does not give: the hip joint centres 0.10·H apart and the shoulder joint
+centres 0.20·H apart (Drillis & Contini's biacromial breadth 0.259·H less the acromion-to-joint-centre
+offsets, cf. Winter 2009, Fig. 4.1); the ankle 0.039·H above the sole, a quarter of the foot length
+ahead of the heel (as in :mod:`sim.body`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .. import anthropometry as anth
+from ..body import ANKLE_FROM_HEEL_FRACTION, ANKLE_HEIGHT_FRACTION
+
+#: de Leva (1996) Table 4 radii of gyration (r_sag, r_trans, r_long), fractions of segment length,
+#: for the rows :mod:`sim.anthropometry` uses (head VERT→CERV, trunk MIDS→MIDH, forearm EJC→WJC,
+#: hand WJC→MET3, shank KJC→LMAL, foot HEEL→TTIP), from shared/data/anthropometry/de_leva_1996.md.
+#: The r_trans column equals ``anthropometry.DE_LEVA_1996[sex][segment].r_gyration`` (a test).
+DE_LEVA_RADII_3D: Mapping[str, Mapping[str, tuple[float, float, float]]] = {
+    "male": {
+        "head": (0.303, 0.315, 0.261),
+        "trunk": (0.384, 0.358, 0.197),
+        "upper_arm": (0.285, 0.269, 0.158),
+        "forearm": (0.276, 0.265, 0.121),
+        "hand": (0.628, 0.513, 0.401),
+        "thigh": (0.329, 0.329, 0.149),
+        "shank": (0.255, 0.249, 0.103),
+        "foot": (0.257, 0.245, 0.124),
+    },
+    "female": {
+        "head": (0.271, 0.295, 0.261),
+        "trunk": (0.379, 0.361, 0.182),
+        "upper_arm": (0.278, 0.260, 0.148),
+        "forearm": (0.261, 0.257, 0.094),
+        "hand": (0.531, 0.454, 0.335),
+        "thigh": (0.369, 0.364, 0.162),
+        "shank": (0.271, 0.267, 0.093),
+        "foot": (0.299, 0.279, 0.139),
+    },
+}
+
+#: Distance between the hip joint centres, fraction of stature.
+HIP_BREADTH_FRACTION = 0.10
+#: Distance between the shoulder joint centres, fraction of stature.
+SHOULDER_BREADTH_FRACTION = 0.20
+
+SIDES = ("left", "right")
+
+
+@dataclass(frozen=True)
+class Segment3D:
+    """One rigid segment.
+
+    mass_kg: mass.  moments_kg_m2: principal moments of inertia about the CoM (body axes).
+    axes: 3x3, the principal (body) axes as columns, in reference coordinates (det +1).
+    com_ref_m: CoM in the reference standing posture (world coordinates).
+    points_body_m: named points in body coordinates (m, from the CoM).
+    parent, joint: the parent segment and the joint shared with it (``None`` for the trunk).
+    """
+
+    name: str
+    mass_kg: float
+    moments_kg_m2: np.ndarray
+    axes: np.ndarray
+    com_ref_m: np.ndarray
+    points_body_m: Mapping[str, np.ndarray]
+    parent: str | None = None
+    joint: str | None = None
+
+    def to_body(self, x_ref: np.ndarray) -> np.ndarray:
+        """Reference coordinates of a point → body coordinates."""
+        return self.axes.T @ (np.asarray(x_ref, float) - self.com_ref_m)
+
+
+@dataclass(frozen=True)
+class Joint3D:
+    """Ball joint ``name`` between ``parent`` and ``child``: the joint centre in each body frame."""
+
+    name: str
+    parent: int
+    child: int
+    parent_point_m: np.ndarray
+    child_point_m: np.ndarray
+
+
+@dataclass(frozen=True)
+class Body3D:
+    """The skater: segments ordered root first (each parent before its children) and the joints."""
+
+    segments: tuple[Segment3D, ...]
+    joints: tuple[Joint3D, ...]
+    mass_kg: float
+    height_m: float
+    sex: str
+    _index: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "_index", {s.name: i for i, s in enumerate(self.segments)})
+
+    def index(self, segment: str) -> int:
+        return self._index[segment]
+
+    @property
+    def segment_names(self) -> list[str]:
+        return [s.name for s in self.segments]
+
+    @property
+    def joint_names(self) -> list[str]:
+        return [j.name for j in self.joints]
+
+    @property
+    def masses(self) -> np.ndarray:
+        return np.array([s.mass_kg for s in self.segments])
+
+    @property
+    def moments(self) -> np.ndarray:
+        """Principal moments (n, 3), kg m²."""
+        return np.array([s.moments_kg_m2 for s in self.segments])
+
+    @property
+    def weight_n(self) -> float:
+        return self.mass_kg * 9.81
+
+
+# --------------------------------------------------------------------------------------------
+# Pieces: mass, CoM and inertia tensor (reference axes) of one table row
+
+
+def _piece_tensor(m: float, L: float, radii: tuple[float, float, float], long_axis: int) -> np.ndarray:
+    r_sag, r_trans, r_long = radii
+    d = np.empty(3)
+    if long_axis == 1:  # limbs and trunk: long axis vertical
+        d[:] = (r_sag, r_long, r_trans)
+    else:  # the foot: long axis forward
+        d[:] = (r_long, r_sag, r_trans)
+    return np.diag(m * (d * L) ** 2)
+
+
+def _combine(pieces: list[tuple[float, np.ndarray, np.ndarray]]) -> tuple[float, np.ndarray, np.ndarray]:
+    """Mass, CoM and inertia tensor about the CoM of rigidly joined pieces (parallel axes)."""
+    m = sum(p[0] for p in pieces)
+    c = sum(p[0] * p[1] for p in pieces) / m
+    inertia = np.zeros((3, 3))
+    for mi, ci, Ii in pieces:
+        d = ci - c
+        inertia += Ii + mi * (d @ d * np.eye(3) - np.outer(d, d))
+    return m, c, inertia
+
+
+def _principal(inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Principal moments (ascending) and axes (columns, right-handed)."""
+    w, v = np.linalg.eigh(0.5 * (inertia + inertia.T))
+    if np.linalg.det(v) < 0:
+        v[:, 2] = -v[:, 2]
+    return w, v
+
+
+def build_skater(*, mass_kg: float, height_m: float, sex: str) -> Body3D:
+    """The nine-segment skater of an athlete (mass in kg, stature in m, sex "female"/"male").
+
+    Segment lengths are de Leva's sample lengths scaled by stature; masses, CoM positions and the
+    three radii of gyration are de Leva's (Table 4).  The masses are rescaled to sum exactly to
+    ``mass_kg`` (the table sums to 1 ± 1e-4).
+    """
+    if sex not in anth.SEXES:
+        raise ValueError(f"sex must be one of {anth.SEXES}, got {sex!r}")
+    if not (np.isfinite(mass_kg) and 20.0 <= mass_kg <= 200.0):
+        raise ValueError(f"mass_kg must be between 20 and 200 kg, got {mass_kg}")
+    if not (np.isfinite(height_m) and 1.0 <= height_m <= 2.3):
+        raise ValueError(f"height_m must be between 1.0 and 2.3 m, got {height_m}")
+    H, M = float(height_m), float(mass_kg)
+    rows = anth.DE_LEVA_1996[sex]
+    radii = DE_LEVA_RADII_3D[sex]
+    L = {k: anth.de_leva_length_m(sex, k, H) for k in
+         ("head", "trunk", "upper_arm", "forearm", "hand", "thigh", "shank", "foot")}
+
+    def piece(key: str, origin: np.ndarray, direction: np.ndarray, long_axis: int = 1):
+        row = rows[key]
+        m = row.mass * M
+        c = origin + row.com * L[key] * direction
+        return m, c, _piece_tensor(m, L[key], radii[key], long_axis)
+
+    down, up, fwd = np.array([0.0, -1.0, 0.0]), np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0])
+    y_ankle = ANKLE_HEIGHT_FRACTION * H
+    y_knee = y_ankle + L["shank"]
+    y_hip = y_knee + L["thigh"]
+    y_sh = y_hip + L["trunk"]
+    z_hip, z_sh = 0.5 * HIP_BREADTH_FRACTION * H, 0.5 * SHOULDER_BREADTH_FRACTION * H
+
+    specs: list[tuple[str, list, dict, str | None, str | None]] = []
+    mids, midh = np.array([0.0, y_sh, 0.0]), np.array([0.0, y_hip, 0.0])
+    vert = mids + L["head"] * up
+    trunk_points = {"vertex": vert, "mid_shoulder": mids, "mid_hip": midh}
+    for side, sgn in (("left", -1.0), ("right", 1.0)):
+        trunk_points[f"shoulder_{side}"] = np.array([0.0, y_sh, sgn * z_sh])
+        trunk_points[f"hip_{side}"] = np.array([0.0, y_hip, sgn * z_hip])
+    specs.append(("trunk", [piece("trunk", mids, down), piece("head", vert, down)], trunk_points,
+                  None, None))
+    for side, sgn in (("left", -1.0), ("right", 1.0)):
+        sjc = np.array([0.0, y_sh, sgn * z_sh])
+        ejc = sjc + L["upper_arm"] * down
+        wjc = ejc + L["forearm"] * down
+        hand = wjc + L["hand"] * down
+        specs.append((f"upper_arm_{side}", [piece("upper_arm", sjc, down)],
+                      {f"shoulder_{side}": sjc, f"elbow_{side}": ejc}, "trunk", f"shoulder_{side}"))
+        specs.append((f"forearm_{side}", [piece("forearm", ejc, down), piece("hand", wjc, down)],
+                      {f"elbow_{side}": ejc, f"wrist_{side}": wjc, f"hand_{side}": hand},
+                      f"upper_arm_{side}", f"elbow_{side}"))
+    for side, sgn in (("left", -1.0), ("right", 1.0)):
+        hjc = np.array([0.0, y_hip, sgn * z_hip])
+        kjc = np.array([0.0, y_knee, sgn * z_hip])
+        ajc = np.array([0.0, y_ankle, sgn * z_hip])
+        heel = np.array([-ANKLE_FROM_HEEL_FRACTION * L["foot"], 0.0, sgn * z_hip])
+        toe = heel + L["foot"] * fwd
+        blade = np.array([0.0, 0.0, sgn * z_hip])
+        specs.append((f"thigh_{side}", [piece("thigh", hjc, down)],
+                      {f"hip_{side}": hjc, f"knee_{side}": kjc}, "trunk", f"hip_{side}"))
+        specs.append((f"shank_{side}", [piece("shank", kjc, down), piece("foot", heel, fwd, long_axis=0)],
+                      {f"knee_{side}": kjc, f"ankle_{side}": ajc, f"heel_{side}": heel,
+                       f"toe_{side}": toe, f"blade_{side}": blade}, f"thigh_{side}", f"knee_{side}"))
+
+    raw = [(name, _combine(pieces), pts, parent, joint) for name, pieces, pts, parent, joint in specs]
+    scale = M / sum(r[1][0] for r in raw)
+    segments = []
+    for name, (m, c, inertia), pts, parent, joint in raw:
+        moments, axes = _principal(inertia * scale)
+        points = {k: axes.T @ (v - c) for k, v in pts.items()}
+        segments.append(Segment3D(name, m * scale, moments, axes, c, points, parent, joint))
+    index = {s.name: i for i, s in enumerate(segments)}
+    joints = tuple(Joint3D(s.joint, index[s.parent], i, segments[index[s.parent]].points_body_m[s.joint],
+                           s.points_body_m[s.joint]) for i, s in enumerate(segments) if s.parent)
+    return Body3D(tuple(segments), joints, M, H, sex)
+
+
+# --------------------------------------------------------------------------------------------
+# Postures: segment orientations and positions, whole-body inertia
+
+
+def segment_rotations(body: Body3D, directions: Mapping[str, np.ndarray]) -> list[Rotation]:
+    """Reference→world rotations of every segment for long-axis directions in trunk coordinates.
+
+    directions: for a limb segment, the unit direction from its proximal to its distal joint
+    (reference: straight down); a segment not named keeps its reference orientation.  The
+    rotation is the shortest one taking "down" to the direction (no axial twist).  The trunk is
+    upright; turn the whole body with :func:`pose`'s ``root``.
+    """
+    down = np.array([0.0, -1.0, 0.0])
+    out = []
+    for s in body.segments:
+        d = directions.get(s.name)
+        if d is None:
+            out.append(Rotation.identity())
+            continue
+        d = np.asarray(d, float) / np.linalg.norm(d)
+        axis = np.cross(down, d)
+        sin_a, cos_a = np.linalg.norm(axis), float(down @ d)
+        rotvec = axis / sin_a * np.arctan2(sin_a, cos_a) if sin_a > 1e-12 else np.zeros(3)
+        out.append(Rotation.from_rotvec(rotvec))
+    return out
+
+
+def relative_rotations(body: Body3D, rotations: list[Rotation]) -> list[Rotation]:
+    """Each joint's child body frame in its parent body frame: q_rel = q_parent⁻¹ q_child."""
+    q = [r * Rotation.from_matrix(s.axes) for r, s in zip(rotations, body.segments)]
+    return [q[j.parent].inv() * q[j.child] for j in body.joints]
+
+
+def pose(body: Body3D, q_rel: list[Rotation], root: Rotation | None = None,
+         root_com: np.ndarray | None = None) -> tuple[list[Rotation], np.ndarray]:
+    """Body-frame orientations (body→world) and CoM positions (n, 3) of every segment.
+
+    q_rel: each joint's relative orientation (see :func:`relative_rotations`).
+    root: rotation of the whole body from the reference (default none); root_com: the trunk's
+    CoM (default its reference position).  Each child is placed so that its joint centre
+    coincides with its parent's.
+    """
+    root = Rotation.identity() if root is None else root
+    n = len(body.segments)
+    q: list[Rotation | None] = [None] * n
+    p = np.zeros((n, 3))
+    q[0] = root * Rotation.from_matrix(body.segments[0].axes)
+    p[0] = body.segments[0].com_ref_m if root_com is None else root_com
+    for j, rel in zip(body.joints, q_rel):
+        q[j.child] = q[j.parent] * rel
+        p[j.child] = p[j.parent] + q[j.parent].apply(j.parent_point_m) - q[j.child].apply(j.child_point_m)
+    return q, p
+
+
+def whole_body_inertia(body: Body3D, q: list[Rotation], p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Whole-body CoM (m) and inertia tensor about it (kg m², world axes) of a posed body."""
+    m = body.masses
+    com = (m[:, None] * p).sum(0) / m.sum()
+    inertia = np.zeros((3, 3))
+    for s, qi, pi in zip(body.segments, q, p):
+        R = qi.as_matrix()
+        d = pi - com
+        inertia += R @ np.diag(s.moments_kg_m2) @ R.T + s.mass_kg * (d @ d * np.eye(3) - np.outer(d, d))
+    return com, inertia
+
+
+def world_point(body: Body3D, q: list[Rotation], p: np.ndarray, segment: str, point: str) -> np.ndarray:
+    """World position (m) of a named point of a segment in a posed body."""
+    i = body.index(segment)
+    return p[i] + q[i].apply(body.segments[i].points_body_m[point])

@@ -1,0 +1,137 @@
+"""The result of a 3-D skating jump: named arrays and the jump's metrics.
+
+Metric names follow the analysis (``flight_time_s``, ``jump_height_m``, ``takeoff_velocity_x_m_s`` …)
+and the contract's ``skater3d`` additions (``revolutions``, ``mean_spin_rate_rev_s``,
+``peak_spin_rate_rev_s``, ``landing_underrotation_deg``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from .body3d import Body3D
+from .integrate import GRAVITY_M_S2, SkaterModel, Trajectory
+
+
+@dataclass(frozen=True)
+class Skater3DResult:
+    """A simulated skating jump (SI units; world axes x forward, y up, z right; t = 0 at take-off).
+
+    t (m,): sample times (s) at the output rate; where the jump lands, the last sample is the
+    landing step (not on the output grid).
+    com, com_velocity (m, 3): whole-body centre of mass and its velocity.
+    segments: {segment: {"position" (m, 3) CoM, "velocity" (m, 3), "quaternion" (m, 4) body→world
+    (w, x, y, z), "angular_velocity" (m, 3)}}.
+    points: {name: (m, 3)} joint centres, vertex, hands, heels, toes and blades.
+    joint_force_n: {joint: (m, 3)} the force of the proximal on the distal segment (spring+dashpot).
+    spin_rate_rev_s (m,): whole-body angular velocity about the vertical, (I⁻¹ L)_y / 2π.
+    heading_rev (m,): the trunk's heading about the vertical since take-off (unwrapped between
+    samples: valid while output_hz exceeds twice the spin rate; ``metrics["revolutions"]`` is
+    unwrapped every step).
+    spin_inertia_kg_m2 (m,): 1 / (I⁻¹)_yy, the moment of inertia about the spin axis.
+    angular_momentum (m, 3): about the CoM (kg m²/s).
+    kinetic_energy_j, potential_energy_j, joint_spring_energy_j (m,).
+    arm_posture (m,): the arms' target, 0 arms out … 1 tightest.
+    metrics: the jump's figures (``None`` where the run ended before landing).
+    takeoff: the take-off values the jump started from; variations: every variation's value used.
+    """
+
+    t: np.ndarray
+    com: np.ndarray
+    com_velocity: np.ndarray
+    segments: Mapping[str, Mapping[str, np.ndarray]]
+    points: Mapping[str, np.ndarray]
+    joint_force_n: Mapping[str, np.ndarray]
+    spin_rate_rev_s: np.ndarray
+    heading_rev: np.ndarray
+    spin_inertia_kg_m2: np.ndarray
+    angular_momentum: np.ndarray
+    kinetic_energy_j: np.ndarray
+    potential_energy_j: np.ndarray
+    joint_spring_energy_j: np.ndarray
+    arm_posture: np.ndarray
+    metrics: Mapping[str, Any]
+    takeoff: Mapping[str, float]
+    variations: Mapping[str, float]
+    jump_type: str
+    rotations: float
+    dt_s: float
+    landed: bool
+
+
+def _rotation_matrices(quat: np.ndarray) -> np.ndarray:
+    w, x, y, z = np.moveaxis(quat, -1, 0)
+    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+                     np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+                     np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], -2)
+
+
+def whole_body(model: SkaterModel, tr: Trajectory) -> dict[str, np.ndarray]:
+    """Whole-body CoM, velocity, angular momentum about the CoM, inertia tensor, spin and energies."""
+    m = model.mass
+    M = m.sum()
+    R = _rotation_matrices(tr.quat)  # (s, n, 3, 3)
+    com = np.einsum("i,sij->sj", m, tr.pos) / M
+    vcom = np.einsum("i,sij->sj", m, tr.vel) / M
+    d, u = tr.pos - com[:, None], tr.vel - vcom[:, None]
+    L = tr.angm.sum(1) + np.einsum("i,sij->sj", m, np.cross(d, u))
+    I_seg = np.einsum("snab,nb,sncb->snac", R, model.inertia, R)
+    dd = np.einsum("snj,snj->sn", d, d)
+    I = I_seg.sum(1) + np.einsum("n,snab->sab", m, dd[..., None, None] * np.eye(3) - d[..., :, None] * d[..., None, :])
+    omega_body = np.linalg.solve(I, L[..., None])[..., 0]
+    omega_seg = np.einsum("snab,snb->sna", R, np.einsum("snba,snb->sna", R, tr.angm) / model.inertia)
+    ke = 0.5 * np.einsum("n,snj,snj->s", m, tr.vel, tr.vel) + 0.5 * np.einsum("snj,snj->s", tr.angm, omega_seg)
+    pe = GRAVITY_M_S2 * np.einsum("n,sn->s", m, tr.pos[..., 1])
+    spring = 0.5 * np.einsum("sjk,sjk,j->s", tr.spring_force, tr.spring_force, 1.0 / model.k) if len(model.k) \
+        else np.zeros(len(tr.t))
+    return dict(com=com, vcom=vcom, L=L, I=I, spin=omega_body[:, 1], omega_seg=omega_seg, R=R, ke=ke, pe=pe,
+                spring=spring, spin_inertia=1.0 / np.linalg.inv(I)[:, 1, 1])
+
+
+def jump_metrics(body: Body3D, tr: Trajectory, wb: Mapping[str, np.ndarray], nominal_rotations: float) -> dict:
+    """The jump's metrics (analysis names plus the skater3d ones), from the run and the take-off.
+
+    The CoM flies a parabola exactly (the joints exert no net force), so the jump height is the
+    apex of the take-off velocity's parabola, v_y²/2g, when the run reaches the apex.
+    """
+    v0, c0 = wb["vcom"][0], wb["com"][0]
+    T = tr.landing_time_s
+    revs = tr.turns_rad / (2.0 * math.pi)
+    t_apex = v0[1] / GRAVITY_M_S2
+    height = v0[1] ** 2 / (2 * GRAVITY_M_S2) if 0 <= t_apex <= tr.t[-1] else float(wb["com"][:, 1].max() - c0[1])
+    landed = tr.landed
+    metrics = {
+        "takeoff_time_s": 0.0,
+        "takeoff_velocity_x_m_s": float(v0[0]),
+        "takeoff_velocity_y_m_s": float(v0[1]),
+        "takeoff_velocity_z_m_s": float(v0[2]),
+        "takeoff_angle_deg": math.degrees(math.atan2(v0[1], math.hypot(v0[0], v0[2]))),
+        "takeoff_com_height_m": float(c0[1]),
+        "flight_time_s": T if landed else None,
+        "jump_height_m": float(height),
+        "horizontal_distance_m": float(math.hypot(v0[0], v0[2]) * T) if landed else None,
+        "revolutions": revs if landed else None,
+        "mean_spin_rate_rev_s": revs / T if landed else None,
+        "peak_spin_rate_rev_s": abs(tr.peak_spin_rad_s) / (2.0 * math.pi),
+        "landing_underrotation_deg": max(0.0, 360.0 * (nominal_rotations - revs)) if landed else None,
+        "landing_rotation_error_deg": 360.0 * (revs - nominal_rotations) if landed else None,
+        "takeoff_spin_rate_rev_s": float(wb["spin"][0] / (2.0 * math.pi)),
+        "takeoff_angular_momentum_kg_m2_s": float(wb["L"][0, 1]),
+        "takeoff_spin_inertia_kg_m2": float(wb["spin_inertia"][0]),
+        "min_spin_inertia_kg_m2": float(wb["spin_inertia"].min()),
+        "peak_joint_force_bw": {j.name: float(f / body.weight_n) for j, f in zip(body.joints, tr.peak_joint_force_n)},
+    }
+    return metrics
+
+
+def named_points(body: Body3D, tr: Trajectory, R: np.ndarray) -> dict[str, np.ndarray]:
+    """World trajectories (m, 3) of every named point (each once, from the first segment holding it)."""
+    out: dict[str, np.ndarray] = {}
+    for i, s in enumerate(body.segments):
+        for name, p in s.points_body_m.items():
+            if name not in out:
+                out[name] = tr.pos[:, i] + R[:, i] @ p
+    return out
