@@ -1,0 +1,167 @@
+"""Image pixels to world metres in the plane of motion (x forward, y up).
+
+Every calibration the API accepts becomes one plane homography ``H`` (3x3, px -> m), applied after
+optional lens undistortion (OpenCV's camera model: ``camera_matrix`` and ``dist_coeffs`` as
+``cv2.undistortPoints`` takes them):
+
+- ``{"points_px": [[x1, y1], [x2, y2]], "distance_m": d}``: two points of a scale bar, scale
+  ``d / |p2 - p1|`` m/px, origin at the first point;
+- ``{"scale_m_per_px": s}``: origin at the image's bottom-left corner;
+- ``{"plane_points_px": [4 x [x, y]], "plane_points_m": [4 x [x, y]]}``: a homography for a camera
+  not square to the plane (world coordinates as given, y up).
+
+Options: ``origin_px`` (where world (0, 0) lies, for the first two), ``horizontal_px`` (two pixels
+on a level line: the world is turned so that it is horizontal). Image y grows downwards, world y up.
+Pure geometry: no web or database; the worker and the markers API both use it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import cv2
+import numpy as np
+
+
+class CalibrationError(ValueError):
+    """A calibration that cannot be used; ``field`` names the member at fault."""
+
+    def __init__(self, message: str, field: str = "calibration"):
+        super().__init__(message)
+        self.message, self.field = message, field
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """A pixel-to-metre mapping: lens undistortion (optional) then a plane homography."""
+
+    homography: np.ndarray                    # 3x3, undistorted px -> m
+    camera_matrix: np.ndarray | None = None   # 3x3 (OpenCV)
+    dist_coeffs: np.ndarray | None = None     # k1, k2, p1, p2[, k3, ...] (OpenCV)
+
+    def undistort(self, xy_px: np.ndarray) -> np.ndarray:
+        """Pixel positions with the lens distortion removed (unchanged without a lens model)."""
+        xy = np.asarray(xy_px, float)
+        if self.camera_matrix is None:
+            return xy
+        flat = xy.reshape(-1, 2)
+        ok = np.all(np.isfinite(flat), axis=1)
+        out = np.full_like(flat, np.nan)
+        if ok.any():
+            pts = cv2.undistortPoints(flat[ok].reshape(-1, 1, 2), self.camera_matrix, self.dist_coeffs,
+                                      P=self.camera_matrix)
+            out[ok] = pts.reshape(-1, 2)
+        return out.reshape(xy.shape)
+
+    def to_world(self, xy_px: np.ndarray) -> np.ndarray:
+        """World coordinates (m, x forward, y up) of image points (px, ..., 2); NaN stays NaN."""
+        xy = self.undistort(xy_px)
+        h = self.homography
+        x, y = xy[..., 0], xy[..., 1]
+        w = h[2, 0] * x + h[2, 1] * y + h[2, 2]
+        return np.stack([(h[0, 0] * x + h[0, 1] * y + h[0, 2]) / w, (h[1, 0] * x + h[1, 1] * y + h[1, 2]) / w], axis=-1)
+
+    def to_pixels(self, xy_m: np.ndarray) -> np.ndarray:
+        """Undistorted image coordinates (px) of world points (m); NaN stays NaN."""
+        inv = np.linalg.inv(self.homography)
+        xy = np.asarray(xy_m, float)
+        x, y = xy[..., 0], xy[..., 1]
+        w = inv[2, 0] * x + inv[2, 1] * y + inv[2, 2]
+        return np.stack([(inv[0, 0] * x + inv[0, 1] * y + inv[0, 2]) / w, (inv[1, 0] * x + inv[1, 1] * y + inv[1, 2]) / w], axis=-1)
+
+    def metres_per_pixel(self, at_px: tuple[float, float]) -> float:
+        """Local scale (m/px) at an image point: mean length of a one-pixel step in x and in y."""
+        p = np.array([at_px, (at_px[0] + 1, at_px[1]), (at_px[0], at_px[1] + 1)], float)
+        w = self.to_world(p)
+        return float(0.5 * (np.linalg.norm(w[1] - w[0]) + np.linalg.norm(w[2] - w[0])))
+
+
+def _points(value, count: int, field: str) -> np.ndarray:
+    try:
+        pts = np.asarray(value, float)
+    except (TypeError, ValueError):
+        pts = None
+    if pts is None or pts.shape != (count, 2) or not np.all(np.isfinite(pts)):
+        raise CalibrationError(f"{field} must be {count} points [x, y] of finite numbers", f"calibration.{field}")
+    return pts
+
+
+def _similarity(scale: float, origin: np.ndarray) -> np.ndarray:
+    """px -> m for a camera square to the plane: scale about ``origin``, image y down -> world y up."""
+    ox, oy = origin
+    return np.array([[scale, 0.0, -scale * ox], [0.0, -scale, scale * oy], [0.0, 0.0, 1.0]])
+
+
+def _levelled(h: np.ndarray, horizontal_px: np.ndarray, undistort) -> np.ndarray:
+    """``h`` followed by the rotation (about the world origin) that makes ``horizontal_px`` level."""
+    a, b = Calibration(h).to_world(undistort(horizontal_px))
+    angle = np.arctan2(b[1] - a[1], b[0] - a[0])
+    if abs(angle) > np.pi / 2:              # the two points were given right to left
+        angle -= np.copysign(np.pi, angle)
+    c, s = np.cos(-angle), np.sin(-angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ h
+
+
+def calibration_from_spec(spec: dict, image_height: int) -> Calibration:
+    """The Calibration described by a request's ``calibration`` object (see the module docstring).
+
+    ``image_height`` (px) places the default origin of a bare scale at the bottom-left corner.
+    Raises CalibrationError naming the member that is missing, degenerate or out of range.
+    """
+    spec = {k: v for k, v in dict(spec).items() if v is not None}
+    camera = dist = None
+    if "camera_matrix" in spec or "dist_coeffs" in spec:
+        camera = np.asarray(spec.get("camera_matrix"), float)
+        if camera.shape != (3, 3) or not np.all(np.isfinite(camera)) or camera[0, 0] <= 0 or camera[1, 1] <= 0:
+            raise CalibrationError("camera_matrix must be OpenCV's 3x3 [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]",
+                                   "calibration.camera_matrix")
+        dist = np.asarray(spec.get("dist_coeffs", [0.0] * 5), float).ravel()
+        if dist.size not in (4, 5, 8, 12, 14) or not np.all(np.isfinite(dist)):
+            raise CalibrationError("dist_coeffs must be 4, 5, 8, 12 or 14 numbers (k1, k2, p1, p2[, k3 ...])",
+                                   "calibration.dist_coeffs")
+    lens = Calibration(np.eye(3), camera, dist)
+    kinds = [k for k in ("points_px", "scale_m_per_px", "plane_points_px") if k in spec]
+    if len(kinds) != 1:
+        raise CalibrationError("calibration needs exactly one of points_px + distance_m, scale_m_per_px, "
+                               "or plane_points_px + plane_points_m")
+    origin = _points([spec["origin_px"]], 1, "origin_px")[0] if "origin_px" in spec else None
+    if kinds[0] == "points_px":
+        pts = lens.undistort(_points(spec["points_px"], 2, "points_px"))
+        distance = spec.get("distance_m")
+        if not isinstance(distance, (int, float)) or not np.isfinite(distance) or distance <= 0:
+            raise CalibrationError("distance_m must be a positive number of metres", "calibration.distance_m")
+        span = float(np.linalg.norm(pts[1] - pts[0]))
+        if span < 1.0:
+            raise CalibrationError("the two calibration points are identical (less than 1 px apart): mark both "
+                                   "ends of the scale bar", "calibration.points_px")
+        h = _similarity(distance / span, pts[0] if origin is None else lens.undistort(origin))
+    elif kinds[0] == "scale_m_per_px":
+        scale = spec["scale_m_per_px"]
+        if not isinstance(scale, (int, float)) or not np.isfinite(scale) or scale <= 0:
+            raise CalibrationError("scale_m_per_px must be a positive number", "calibration.scale_m_per_px")
+        h = _similarity(float(scale), np.array([0.0, float(image_height)]) if origin is None
+                        else lens.undistort(origin))
+    else:
+        if "plane_points_m" not in spec:
+            raise CalibrationError("plane_points_px needs plane_points_m: the same four points in metres",
+                                   "calibration.plane_points_m")
+        px = lens.undistort(_points(spec["plane_points_px"], 4, "plane_points_px"))
+        m = _points(spec["plane_points_m"], 4, "plane_points_m")
+        for name, pts, tol in (("plane_points_px", px, 1.0), ("plane_points_m", m, 1e-3)):
+            for i, j, k in combinations(range(4), 3):
+                area2 = abs(np.cross(pts[j] - pts[i], pts[k] - pts[i]))
+                longest = max(np.linalg.norm(pts[j] - pts[i]), np.linalg.norm(pts[k] - pts[i]),
+                              np.linalg.norm(pts[k] - pts[j]))
+                if area2 <= tol * max(longest, tol):
+                    raise CalibrationError(f"{name}: points {i + 1}, {j + 1} and {k + 1} lie on one line (or two "
+                                           "coincide): use four corners of a quadrilateral", f"calibration.{name}")
+        h, _ = cv2.findHomography(px, m, 0)
+        if h is None or not np.all(np.isfinite(h)):
+            raise CalibrationError("no homography maps plane_points_px onto plane_points_m",
+                                   "calibration.plane_points_px")
+    if "horizontal_px" in spec:
+        level = _points(spec["horizontal_px"], 2, "horizontal_px")
+        if np.linalg.norm(level[1] - level[0]) < 1.0:
+            raise CalibrationError("the two horizontal_px points are identical", "calibration.horizontal_px")
+        h = _levelled(h, level, lens.undistort)
+    return Calibration(h, camera, dist)

@@ -1,0 +1,412 @@
+"""Marker tables in and out: the contract's JSON and CSV, XLSX for spreadsheets, OpenSim TRC, C3D.
+
+One in-memory shape, ``MarkerData``: (frames x markers) arrays with NaN where a marker was not seen.
+Writers give bytes or text; readers take what a user uploads and raise ``MarkerFormatError`` naming
+the row, column or field at fault. Coordinates: image pixels (origin top-left, y down) and world
+metres (x forward, y up) as in the contract.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+CSV_COLUMNS = ["frame", "t", "marker", "x_px", "y_px", "x_m", "y_m", "quality", "interpolated"]
+_TRUE, _FALSE = {"true", "1", "yes", "y", "t"}, {"false", "0", "no", "n", "f", ""}
+
+
+class MarkerFormatError(ValueError):
+    """An uploaded marker table that cannot be read; the message names the row or field."""
+
+
+@dataclass
+class MarkerData:
+    """Marker trajectories: rows are frames 0..frames-1, columns the markers in ``names``."""
+
+    capture_fps: float | None
+    names: list[str]
+    t: np.ndarray                 # (frames,) s
+    x_px: np.ndarray              # (frames, markers) px, NaN where not seen
+    y_px: np.ndarray
+    x_m: np.ndarray               # (frames, markers) m, NaN where not seen or not calibrated
+    y_m: np.ndarray
+    quality: np.ndarray           # (frames, markers) 0-1, NaN where not seen
+    interpolated: np.ndarray      # (frames, markers) bool
+
+    @property
+    def frames(self) -> int:
+        return len(self.t)
+
+    @classmethod
+    def empty(cls, names: list[str], t: np.ndarray, capture_fps: float | None) -> "MarkerData":
+        shape = (len(t), len(names))
+        nan = lambda: np.full(shape, np.nan)  # noqa: E731
+        return cls(capture_fps, list(names), np.asarray(t, float), nan(), nan(), nan(), nan(), nan(),
+                   np.zeros(shape, bool))
+
+    def has_metres(self) -> bool:
+        return bool(np.isfinite(self.x_m).any())
+
+    def has_pixels(self) -> bool:
+        return bool(np.isfinite(self.x_px).any())
+
+
+def _num(v: float) -> float | None:
+    return None if not math.isfinite(v) else float(v)
+
+
+# ---------------------------------------------------------------- JSON (the contract's shape)
+
+def to_json_dict(data: MarkerData) -> dict:
+    """``{"capture_fps", "frames", "markers": {name: {"t", "x_px", "y_px", "x_m", "y_m", "quality",
+    "interpolated"}}}`` with ``null`` where a marker was not seen."""
+    t = [float(v) for v in data.t]
+    markers = {}
+    for k, name in enumerate(data.names):
+        seen = np.isfinite(data.x_px[:, k]) | np.isfinite(data.x_m[:, k])
+        markers[name] = {
+            "t": t,
+            "x_px": [_num(v) for v in data.x_px[:, k]], "y_px": [_num(v) for v in data.y_px[:, k]],
+            "x_m": [_num(v) for v in data.x_m[:, k]], "y_m": [_num(v) for v in data.y_m[:, k]],
+            "quality": [_num(v) for v in data.quality[:, k]],
+            "interpolated": [bool(i) and bool(s) for i, s in zip(data.interpolated[:, k], seen)],
+        }
+    return {"capture_fps": data.capture_fps, "frames": data.frames, "markers": markers}
+
+
+def from_json_dict(doc: dict, capture_fps: float | None = None) -> MarkerData:
+    """Read the contract's JSON shape (``t`` may be left out when ``capture_fps`` is known)."""
+    if not isinstance(doc, dict) or not isinstance(doc.get("markers"), dict) or not doc["markers"]:
+        raise MarkerFormatError('the JSON needs "markers": {"<name>": {"x_m": [...], "y_m": [...], ...}}')
+    fps = doc.get("capture_fps") or capture_fps
+    names = list(doc["markers"])
+    lengths = set()
+    for name, series in doc["markers"].items():
+        if not isinstance(series, dict):
+            raise MarkerFormatError(f'markers.{name} must be an object of arrays ("t", "x_m", "y_m", ...)')
+        for key, values in series.items():
+            if not isinstance(values, list):
+                raise MarkerFormatError(f"markers.{name}.{key} must be an array")
+            lengths.add(len(values))
+    if len(lengths) != 1:
+        raise MarkerFormatError("every array of every marker must have one entry per frame (lengths differ)")
+    frames = lengths.pop()
+    first = doc["markers"][names[0]]
+    if "t" in first:
+        t = _floats(first["t"], f"markers.{names[0]}.t")
+        if not np.all(np.isfinite(t)):
+            raise MarkerFormatError(f"markers.{names[0]}.t must hold a time for every frame")
+    elif fps:
+        t = np.arange(frames) / float(fps)
+    else:
+        raise MarkerFormatError('give "t" for the markers or "capture_fps" so that frames have times')
+    data = MarkerData.empty(names, t, float(fps) if fps else _rate_of(t))
+    for k, name in enumerate(names):
+        series = doc["markers"][name]
+        for key in ("x_px", "y_px", "x_m", "y_m", "quality"):
+            if key in series:
+                getattr(data, key)[:, k] = _floats(series[key], f"markers.{name}.{key}")
+        if "interpolated" in series:
+            data.interpolated[:, k] = [bool(v) for v in series["interpolated"]]
+    return data
+
+
+def _floats(values: list, where: str) -> np.ndarray:
+    try:
+        return np.array([np.nan if v is None else float(v) for v in values], float)
+    except (TypeError, ValueError):
+        raise MarkerFormatError(f"{where} must hold numbers or null") from None
+
+
+def _rate_of(t: np.ndarray) -> float | None:
+    dt = np.diff(t)
+    return float(1.0 / np.median(dt)) if dt.size and np.median(dt) > 0 else None
+
+
+# ---------------------------------------------------------------- CSV (long: one row per frame and marker)
+
+def _cell(v: float, digits: int) -> str:
+    return "" if not math.isfinite(v) else f"{v:.{digits}f}"
+
+
+def long_rows(data: MarkerData):
+    """Rows of the long table ``CSV_COLUMNS`` (frame, then marker order), strings ready to write."""
+    for f in range(data.frames):
+        t = f"{data.t[f]:.6f}"
+        for k, name in enumerate(data.names):
+            seen = math.isfinite(data.x_px[f, k]) or math.isfinite(data.x_m[f, k])
+            yield [str(f), t, name, _cell(data.x_px[f, k], 3), _cell(data.y_px[f, k], 3), _cell(data.x_m[f, k], 6),
+                   _cell(data.y_m[f, k], 6), _cell(data.quality[f, k], 3),
+                   "true" if seen and data.interpolated[f, k] else "false"]
+
+
+def to_csv(data: MarkerData) -> str:
+    """The contract's CSV: ``frame,t,marker,x_px,y_px,x_m,y_m,quality,interpolated``, empty when unseen."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(CSV_COLUMNS)
+    writer.writerows(long_rows(data))
+    return out.getvalue()
+
+
+def from_csv(text: str, capture_fps: float | None = None) -> MarkerData:
+    """Read a long marker table (CSV); columns by header name, any order, extra columns ignored."""
+    reader = csv.reader(io.StringIO(text.lstrip("\ufeff")))
+    rows = [r for r in reader if any(c.strip() for c in r)]
+    if not rows:
+        raise MarkerFormatError("the CSV is empty: it needs a header row and one row per frame and marker")
+    return from_rows(rows[0], rows[1:], capture_fps, "CSV")
+
+
+def from_rows(header: list, rows: list[list], capture_fps: float | None, what: str) -> MarkerData:
+    """Build MarkerData from a long table's header and rows (CSV or spreadsheet cells)."""
+    cols = {str(h).strip().lower(): i for i, h in enumerate(header) if h is not None}
+    if "marker" not in cols:
+        raise MarkerFormatError(f"the {what} needs a 'marker' column (header: {', '.join(CSV_COLUMNS)})")
+    if "frame" not in cols and "t" not in cols:
+        raise MarkerFormatError(f"the {what} needs a 'frame' or a 't' column")
+    has_m, has_px = {"x_m", "y_m"} <= cols.keys(), {"x_px", "y_px"} <= cols.keys()
+    if not has_m and not has_px:
+        raise MarkerFormatError(f"the {what} needs columns x_m,y_m (metres) or x_px,y_px (pixels, with a calibration)")
+
+    def get(row, name, line):
+        i = cols.get(name)
+        if i is None or i >= len(row) or row[i] is None or str(row[i]).strip() == "":
+            return None
+        value = row[i]
+        if name in ("marker", "interpolated"):
+            return str(value).strip()
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            raise MarkerFormatError(f"{what} row {line}: {name} = {value!r} is not a number") from None
+
+    parsed = []
+    for line, row in enumerate(rows, start=2):
+        marker = get(row, "marker", line)
+        if not marker:
+            raise MarkerFormatError(f"{what} row {line}: the marker name is empty")
+        frame, t = get(row, "frame", line), get(row, "t", line)
+        if frame is None and t is None:
+            raise MarkerFormatError(f"{what} row {line}: give a frame or a t")
+        if frame is not None and (frame < 0 or frame != int(frame)):
+            raise MarkerFormatError(f"{what} row {line}: frame = {frame} must be a whole number >= 0")
+        interp = (get(row, "interpolated", line) or "").lower()
+        if interp not in _TRUE | _FALSE:
+            raise MarkerFormatError(f"{what} row {line}: interpolated = {interp!r} must be true or false")
+        parsed.append((marker, frame, t, [get(row, c, line) for c in ("x_px", "y_px", "x_m", "y_m", "quality")],
+                       interp in _TRUE))
+    fps = capture_fps
+    if all(p[1] is not None for p in parsed):
+        frames = [int(p[1]) for p in parsed]
+        times = {int(p[1]): p[2] for p in parsed if p[2] is not None}
+        if fps is None and len(times) >= 2:
+            ks = sorted(times)
+            fps = (ks[-1] - ks[0]) / (times[ks[-1]] - times[ks[0]]) if times[ks[-1]] != times[ks[0]] else None
+        if fps is None and len(times) < 2:
+            raise MarkerFormatError(f"the {what} has frames but no times: add a t column or give capture_fps")
+    else:
+        stamps = sorted({round(p[2], 9) for p in parsed if p[2] is not None})
+        if fps is None:
+            fps = _rate_of(np.array(stamps))
+            if fps is None:
+                raise MarkerFormatError(f"the {what} needs at least two distinct times t (or give capture_fps)")
+        frames = [int(p[1]) if p[1] is not None else int(round(p[2] * fps)) for p in parsed]
+    n = max(frames) + 1
+    names = list(dict.fromkeys(p[0] for p in parsed))
+    t = np.arange(n) / float(fps)
+    data = MarkerData.empty(names, t, float(fps))
+    seen_cells = set()
+    for (marker, _, tt, values, interp), f in zip(parsed, frames):
+        if (f, marker) in seen_cells:
+            raise MarkerFormatError(f"the {what} has two rows for marker {marker!r} in frame {f}")
+        seen_cells.add((f, marker))
+        k = names.index(marker)
+        if tt is not None:
+            data.t[f] = tt
+        for key, v in zip(("x_px", "y_px", "x_m", "y_m", "quality"), values):
+            if v is not None:
+                getattr(data, key)[f, k] = v
+        data.interpolated[f, k] = interp
+    return data
+
+
+# ---------------------------------------------------------------- XLSX
+
+def to_xlsx(data: MarkerData) -> bytes:
+    """A workbook: sheet ``markers`` with the CSV's long table (numbers as numbers), sheet ``info``."""
+    from openpyxl import Workbook
+
+    wb = Workbook()
+    ws = wb.active
+    ws.title = "markers"
+    ws.append(CSV_COLUMNS)
+    for f in range(data.frames):
+        for k, name in enumerate(data.names):
+            seen = math.isfinite(data.x_px[f, k]) or math.isfinite(data.x_m[f, k])
+            ws.append([f, float(data.t[f]), name] + [_num(getattr(data, c)[f, k]) for c in
+                                                     ("x_px", "y_px", "x_m", "y_m", "quality")]
+                      + [bool(seen and data.interpolated[f, k])])
+    ws.freeze_panes = "A2"
+    info = wb.create_sheet("info")
+    info.append(["capture_fps", data.capture_fps])
+    info.append(["frames", data.frames])
+    info.append(["markers", ", ".join(data.names)])
+    out = io.BytesIO()
+    wb.save(out)
+    return out.getvalue()
+
+
+def from_xlsx(content: bytes, capture_fps: float | None = None) -> MarkerData:
+    """Read the first sheet holding a long table with a ``marker`` column."""
+    from openpyxl import load_workbook
+
+    try:
+        wb = load_workbook(io.BytesIO(content), read_only=True, data_only=True)
+    except Exception as exc:
+        raise MarkerFormatError(f"not a readable .xlsx workbook ({exc.__class__.__name__})") from None
+    for ws in wb.worksheets:
+        rows = [list(r) for r in ws.iter_rows(values_only=True) if any(c is not None and str(c).strip() for c in r)]
+        if rows and any(str(c).strip().lower() == "marker" for c in rows[0] if c is not None):
+            fixed = [["true" if c is True else "false" if c is False else c for c in r] for r in rows[1:]]
+            return from_rows(rows[0], fixed, capture_fps, "spreadsheet")
+    raise MarkerFormatError("no sheet of the workbook has a header row with a 'marker' column")
+
+
+# ---------------------------------------------------------------- OpenSim TRC (metres, Y up)
+
+def to_trc(data: MarkerData, filename: str = "markers.trc") -> str:
+    """OpenSim's TRC (tab-separated, metres, X forward, Y up, Z = 0); empty fields where unseen."""
+    if not data.has_metres():
+        raise MarkerFormatError("TRC holds metres: these markers have no x_m/y_m (add a calibration)")
+    fps = data.capture_fps or _rate_of(data.t) or 1.0
+    m = len(data.names)
+    lines = [f"PathFileType\t4\t(X/Y/Z)\t{filename}",
+             "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames",
+             f"{fps:g}\t{fps:g}\t{data.frames}\t{m}\tm\t{fps:g}\t1\t{data.frames}",
+             "Frame#\tTime\t" + "\t".join(f"{n}\t\t" for n in data.names),
+             "\t\t" + "\t".join(f"X{k + 1}\tY{k + 1}\tZ{k + 1}" for k in range(m)), ""]
+    for f in range(data.frames):
+        cells = [str(f + 1), f"{data.t[f]:.6f}"]
+        for k in range(m):
+            x, y = data.x_m[f, k], data.y_m[f, k]
+            cells += ["", "", ""] if not (math.isfinite(x) and math.isfinite(y)) else [f"{x:.6f}", f"{y:.6f}", "0.000000"]
+        lines.append("\t".join(cells))
+    return "\n".join(lines) + "\n"
+
+
+def from_trc(text: str) -> MarkerData:
+    """Read a TRC file (units m or mm; X forward, Y up as OpenSim has it)."""
+    lines = text.lstrip("\ufeff").splitlines()
+    if len(lines) < 6 or not lines[0].startswith("PathFileType"):
+        raise MarkerFormatError("not a TRC file: the first line must start with PathFileType")
+    keys, values = lines[1].split("\t"), lines[2].split("\t")
+    header = dict(zip((k.strip() for k in keys), (v.strip() for v in values)))
+    try:
+        fps = float(header.get("DataRate") or header["CameraRate"])
+    except (KeyError, ValueError):
+        raise MarkerFormatError("TRC line 3 must give DataRate (frames/s)") from None
+    scale = {"m": 1.0, "mm": 1e-3, "cm": 1e-2}.get(header.get("Units", "m").lower())
+    if scale is None:
+        raise MarkerFormatError(f"TRC Units {header.get('Units')!r}: use m, cm or mm")
+    names = [n.strip() for n in lines[3].split("\t")[2:] if n.strip()]
+    if not names:
+        raise MarkerFormatError("TRC line 4 must name the markers after Frame# and Time")
+    body = [ln.split("\t") for ln in lines[5:] if ln.strip()]
+    frames, t = len(body), np.zeros(len(body))
+    data = MarkerData.empty(names, t, fps)
+    for f, cells in enumerate(body):
+        try:
+            data.t[f] = float(cells[1])
+            for k in range(len(names)):
+                x = cells[2 + 3 * k] if 2 + 3 * k < len(cells) else ""
+                y = cells[3 + 3 * k] if 3 + 3 * k < len(cells) else ""
+                if x.strip() and y.strip():
+                    data.x_m[f, k], data.y_m[f, k] = float(x) * scale, float(y) * scale
+        except (ValueError, IndexError):
+            raise MarkerFormatError(f"TRC data line {f + 1}: a value is not a number") from None
+    return data
+
+
+# ---------------------------------------------------------------- C3D (ezc3d; metres, X forward, Z up)
+
+def to_c3d(data: MarkerData) -> bytes:
+    """A C3D file (POINT units m, X forward, Y = 0 across the plane, Z up); unseen points are NaN."""
+    import ezc3d
+
+    if not data.has_metres():
+        raise MarkerFormatError("C3D holds metres: these markers have no x_m/y_m (add a calibration)")
+    c3d = ezc3d.c3d()
+    c3d["parameters"]["POINT"]["RATE"]["value"] = [float(data.capture_fps or _rate_of(data.t) or 1.0)]
+    c3d["parameters"]["POINT"]["LABELS"]["value"] = list(data.names)
+    c3d.add_parameter("POINT", "UNITS", ["m"])
+    points = np.zeros((4, len(data.names), data.frames))
+    points[0], points[2], points[3] = data.x_m.T, data.y_m.T, 1.0
+    c3d["data"]["points"] = points
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "markers.c3d"
+        c3d.write(str(path))
+        return path.read_bytes()
+
+
+def from_c3d(content: bytes, up_axis: str = "z") -> MarkerData:
+    """Read the points of a C3D file: x from X, y from the ``up_axis`` (Z by default, or Y)."""
+    import ezc3d
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "upload.c3d"
+        path.write_bytes(content)
+        try:
+            c3d = ezc3d.c3d(str(path))
+        except Exception as exc:
+            raise MarkerFormatError(f"not a readable C3D file ({exc.__class__.__name__})") from None
+    point = c3d["parameters"]["POINT"]
+    fps = float(point["RATE"]["value"][0])
+    names = [str(n).strip() for n in point["LABELS"]["value"]]
+    units = str(point["UNITS"]["value"][0]).strip().lower() if "UNITS" in point else "mm"
+    scale = {"m": 1.0, "mm": 1e-3, "cm": 1e-2}.get(units)
+    if scale is None:
+        raise MarkerFormatError(f"C3D POINT:UNITS {units!r}: use m, cm or mm")
+    points = np.asarray(c3d["data"]["points"], float)
+    if points.shape[1] == 0:
+        raise MarkerFormatError("the C3D file holds no marker points")
+    frames = points.shape[2]
+    data = MarkerData.empty(names, np.arange(frames) / fps, fps)
+    up = {"z": 2, "y": 1}.get(up_axis.lower())
+    if up is None:
+        raise MarkerFormatError("up_axis must be 'z' or 'y'")
+    data.x_m[:] = points[0].T * scale
+    data.y_m[:] = points[up].T * scale
+    return data
+
+
+READERS = {"csv", "json", "xlsx", "trc", "c3d"}
+
+
+def read_upload(content: bytes, fmt: str, capture_fps: float | None = None) -> MarkerData:
+    """Read an uploaded marker table of format ``fmt`` (csv, json, xlsx, trc, c3d)."""
+    if fmt == "c3d":
+        return from_c3d(content)
+    if fmt == "xlsx":
+        return from_xlsx(content, capture_fps)
+    try:
+        text = content.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise MarkerFormatError(f"the {fmt.upper()} upload is not UTF-8 text") from None
+    if fmt == "csv":
+        return from_csv(text, capture_fps)
+    if fmt == "trc":
+        return from_trc(text)
+    if fmt == "json":
+        try:
+            doc = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise MarkerFormatError(f"the JSON cannot be parsed: {exc.msg} (line {exc.lineno})") from None
+        return from_json_dict(doc, capture_fps)
+    raise MarkerFormatError(f"unknown marker format {fmt!r}: use one of {', '.join(sorted(READERS))}")
