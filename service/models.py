@@ -124,6 +124,7 @@ class Clip(Base):
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
 
     jump: Mapped[Jump] = relationship(back_populates="clip")
+    ingest_job: Mapped[Job | None] = relationship(lazy="joined")
 
     @property
     def capture_fps(self) -> float:

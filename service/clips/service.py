@@ -18,6 +18,13 @@ def get_clip(session: Session, jump: Jump) -> Clip:
     return jump.clip
 
 
+def clip_status(clip: Clip) -> str:
+    """ingesting (its clip_ingest job has not finished), ready, or unreadable (the job failed)."""
+    if clip.status == "ingesting" and clip.ingest_job is not None and clip.ingest_job.status in ("failed", "cancelled"):
+        return "unreadable"
+    return clip.status
+
+
 def clip_to_dict(clip: Clip) -> dict[str, Any]:
     """The contract's clip fields, plus status, content type and the ingest job's id."""
     return {
@@ -30,7 +37,7 @@ def clip_to_dict(clip: Clip) -> dict[str, Any]:
         "sha256": clip.sha256,
         "size_bytes": clip.size_bytes,
         "content_type": clip.content_type,
-        "status": clip.status,
+        "status": clip_status(clip),
         "ingest_job_id": clip.ingest_job_id,
         "created_at": iso(clip.created_at),
     }

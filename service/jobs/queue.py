@@ -236,14 +236,16 @@ def mark_cancelled(session: Session, claim: Claim) -> bool:
 
 
 def release(session: Session, claim: Claim) -> bool:
-    """Hand a job back unfinished (worker shutting down): queued again, the attempt not counted."""
+    """Hand a job back unfinished (worker shutting down): queued again, the attempt not counted
+    (or ``cancelled``, where that was asked for meanwhile)."""
     now = utcnow()
     changed = session.execute(
         update(Job)
         .where(_owned(claim.job_id, claim.token))
         .values(
-            status="queued",
-            stage="queued (worker stopped)",
+            status=case((Job.cancel_requested, "cancelled"), else_="queued"),
+            stage=case((Job.cancel_requested, "cancelled"), else_="queued (worker stopped)"),
+            finished_at=case((Job.cancel_requested, now), else_=None),
             attempts=Job.attempts - 1,
             lease_owner=None,
             lease_expires_at=None,

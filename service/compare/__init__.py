@@ -1,0 +1,1 @@
+"""Comparisons of jumps and simulations: GET /api/v1/compare."""

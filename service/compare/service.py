@@ -1,0 +1,91 @@
+"""Comparisons: two or more jumps (their newest analysis) or simulations, side by side.
+
+Metrics are laid out as a table with the differences to the first item; CoM paths and joint angles
+are aligned at take-off (:mod:`sim.whatif.compare`), as JSON and as a PNG.
+"""
+
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+from typing import Any
+
+from sqlalchemy.orm import Session
+
+from service.errors import ApiError
+from service.jumps.service import get_jump
+from service.models import Simulation
+from service.simulations.service import get_simulation, latest_analysis
+from sim.body import MODELS, build_body
+from sim.whatif.compare import aligned_curves, metric_differences, side_by_side
+
+MAX_ITEMS = 12
+
+
+def parse_ids(value: str | None, what: str) -> list[int]:
+    """``"3,5"`` → ``[3, 5]``; a 422 naming the bad entry otherwise."""
+    if not value:
+        return []
+    out = []
+    for part in value.split(","):
+        part = part.strip()
+        if not part.isdigit():
+            raise ApiError(422, "validation_error", f"{what}: {part!r} is not an id; give ids separated by commas, e.g. {what}=3,5.")
+        out.append(int(part))
+    return out
+
+
+@lru_cache(maxsize=None)
+def joint_pairs(model: str) -> dict[str, tuple[str, str]]:
+    """Joint name → (parent segment, child segment) of a built-in model (topology only)."""
+    body = build_body(model, mass_kg=70.0, height_m=1.75, sex="male")
+    return {j.name: (j.parent, j.child) for j in body.joints}
+
+
+def _jump_item(session: Session, storage, club_id: int, jump_id: int) -> dict[str, Any]:
+    jump = get_jump(session, club_id=club_id, jump_id=jump_id)
+    analysis = latest_analysis(session, club_id=club_id, jump_id=jump.id)
+    if analysis is None:
+        raise ApiError(422, "analysis_missing", f"Jump {jump.id} has no analysis yet: run POST /api/v1/jumps/{jump.id}/analyses first.")
+    data = json.loads(storage.get_bytes(analysis.data_key))
+    label = f"{jump.athlete.name}: {jump.jump_type.replace('_', ' ')}"
+    if jump.recorded_on:
+        label += f" {jump.recorded_on.isoformat()}"
+    return {"kind": "jump", "id": jump.id, "athlete_id": jump.athlete_id, "label": label,
+            "model": data.get("model"), "data": data}
+
+
+def _simulation_item(session: Session, storage, club_id: int, simulation_id: int) -> dict[str, Any]:
+    sim: Simulation = get_simulation(session, club_id=club_id, simulation_id=simulation_id)
+    if not sim.data_key:
+        raise ApiError(409, "simulation_not_ready", f"Simulation {sim.id} has no result yet; compare it once its job has succeeded.")
+    data = json.loads(storage.get_bytes(sim.data_key))
+    source = f"jump {sim.jump_id}" if sim.jump_id else f"template {sim.request.get('template')}"
+    return {"kind": "simulation", "id": sim.id, "athlete_id": sim.athlete_id, "label": f"simulation {sim.id} ({source})",
+            "model": sim.request.get("model"), "data": data}
+
+
+def comparison(session: Session, storage, *, club_id: int, jump_ids: list[int], simulation_ids: list[int]) -> dict[str, Any]:
+    """The comparison JSON: ``items`` (each with metrics and differences to the first), a metric
+    ``table`` and take-off-aligned ``curves``."""
+    if len(jump_ids) + len(simulation_ids) < 2:
+        raise ApiError(422, "too_few_items", "Compare two or more: give jumps=<id>,<id> and/or simulations=<id>,<id>.")
+    if len(jump_ids) + len(simulation_ids) > MAX_ITEMS:
+        raise ApiError(422, "too_many_items", f"Compare at most {MAX_ITEMS} jumps and simulations at once.")
+    items = [_jump_item(session, storage, club_id, i) for i in jump_ids]
+    items += [_simulation_item(session, storage, club_id, i) for i in simulation_ids]
+    first = items[0]["data"].get("metrics") or {}
+    out_items, curves = [], []
+    for it in items:
+        data = it.pop("data")
+        joints = joint_pairs(it["model"]) if it["model"] in MODELS else {}
+        try:
+            curve = aligned_curves(data, joints) if "t" in data else None
+        except ValueError:
+            curve = None      # no take-off in the record: metrics only
+        curves.append(curve)
+        metrics = data.get("metrics") or {}
+        out_items.append({**it, "metrics": metrics, "differences": metric_differences(first, metrics)})
+    table = side_by_side([it["metrics"] for it in out_items])
+    return {"items": out_items, "table": table, "alignment": "take-off at t = 0 s and CoM x = 0 m",
+            "curves": [None if c is None else {"label": it["label"], **c} for it, c in zip(out_items, curves)]}

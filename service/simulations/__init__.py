@@ -1,0 +1,1 @@
+"""What-if simulations: POST /api/v1/simulations, GET /api/v1/simulations/{id} and its pictures."""

@@ -1,0 +1,64 @@
+"""/api/v1/simulations"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, Query, Request, Response
+
+from service.auth import CurrentClub
+from service.db import SessionDep
+from service.pagination import PageDep
+from service.simulations import service
+from service.simulations.schemas import SimulationCreate
+
+router = APIRouter(prefix="/simulations", tags=["simulations"])
+MEDIA_TYPES = {"webm": "video/webm", "mp4": "video/mp4", "avi": "video/x-msvideo", "gif": "image/gif",
+               "png": "image/png", "json": "application/json"}
+
+
+@router.post("", status_code=202, summary="Simulate a jump (a what-if variant, a sweep or an optimisation)")
+def post_simulation(body: SimulationCreate, club: CurrentClub, session: SessionDep) -> dict:
+    sim, job = service.create_simulation(session, club_id=club.id, req=body)
+    return {"id": sim.id, "job": service.job_to_dict(job)}
+
+
+@router.get("", summary="List the club's simulations (without their results)")
+def get_simulations(club: CurrentClub, session: SessionDep, request: Request, page: PageDep,
+                    athlete_id: Annotated[int | None, Query()] = None,
+                    jump_id: Annotated[int | None, Query()] = None) -> dict:
+    rows, total = service.list_simulations(session, club_id=club.id, athlete_id=athlete_id, jump_id=jump_id,
+                                           limit=page.limit, offset=page.offset)
+    storage = request.app.state.storage
+    return page.wrap([service.simulation_to_dict(session, s, storage, with_result=False) for s in rows], total)
+
+
+@router.get("/{simulation_id}", summary="A simulation: status, job and, when done, its result")
+def get_simulation(simulation_id: int, club: CurrentClub, session: SessionDep, request: Request) -> dict:
+    sim = service.get_simulation(session, club_id=club.id, simulation_id=simulation_id)
+    return service.simulation_to_dict(session, sim, request.app.state.storage)
+
+
+def _file(request: Request, key: str) -> Response:
+    data = request.app.state.storage.get_bytes(key)
+    return Response(data, media_type=MEDIA_TYPES.get(key.rsplit(".", 1)[-1], "application/octet-stream"))
+
+
+@router.get("/{simulation_id}/animation", summary="The stick-figure animation (browser video or GIF)",
+            response_class=Response,
+            responses={200: {"content": {"video/webm": {}, "video/mp4": {}, "image/gif": {}}}})
+def get_animation(simulation_id: int, club: CurrentClub, session: SessionDep, request: Request,
+                  format: Literal["video", "gif"] = "video",
+                  of: Annotated[Literal["variant", "markers"], Query(
+                      description="variant: the simulated jump over the baseline's ghost; markers: the filmed "
+                                  "markers over the baseline")] = "variant") -> Response:
+    sim = service.get_simulation(session, club_id=club.id, simulation_id=simulation_id)
+    name = ("animation_" if of == "variant" else "markers_over_baseline_") + format
+    return _file(request, service.artifact_key(sim, name))
+
+
+@router.get("/{simulation_id}/plots/{name}.png", summary="A plot of the simulation (PNG)", response_class=Response,
+            responses={200: {"content": {"image/png": {}}}})
+def get_plot(simulation_id: int, name: str, club: CurrentClub, session: SessionDep, request: Request) -> Response:
+    sim = service.get_simulation(session, club_id=club.id, simulation_id=simulation_id)
+    return _file(request, service.artifact_key(sim, f"{name}_png"))

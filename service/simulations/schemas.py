@@ -1,0 +1,84 @@
+"""Request bodies for simulations (API contract, "Simulation"); ranges are checked by
+:mod:`sim.whatif.variations` so that a single request and a sweep word their errors alike."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from sim.whatif.variations import BOUNDS, allowed_range
+
+SimModel = Literal["hominoid6", "segments12", "skater3d"]
+Objective = Literal["flight_time_s", "jump_height_m", "horizontal_distance_m", "revolutions"]
+TEMPLATES_2D = ("long_jump", "skating_jump")
+TEMPLATES_3D = ("waltz", "axel", "toe_loop", "salchow", "loop", "flip", "lutz")
+
+
+def _doc(name: str) -> str:
+    b = BOUNDS[name]
+    rng = allowed_range(name, float("inf")).replace("inf", "the duration")
+    per = " per joint" if b.keyed == "joint" else (" per joint or segment" if b.keyed else "")
+    neutral = "absent" if b.neutral is None else f"{b.neutral:g}"
+    return f"{b.meaning}{per}; {rng}; neutral {neutral}."
+
+
+class FromJump(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    jump_id: int
+    t_start: float | None = Field(None, ge=0, description="Start (s from the first frame); default the start of the take-off.")
+
+
+class Variations(BaseModel):
+    """What to change against the baseline. Absent or neutral values give the baseline exactly."""
+
+    model_config = ConfigDict(extra="forbid")
+    approach_speed_scale: float | None = Field(None, description=_doc("approach_speed_scale"))
+    thrust_scale: dict[str, float] | None = Field(None, description=_doc("thrust_scale"))
+    takeoff_posture_deg: dict[str, float] | None = Field(None, description=_doc("takeoff_posture_deg"))
+    takeoff_duration_scale: float | None = Field(None, description=_doc("takeoff_duration_scale"))
+    timing_shift_s: dict[str, float] | None = Field(None, description=_doc("timing_shift_s"))
+    free_leg_angle_deg: float | None = Field(None, description=_doc("free_leg_angle_deg"))
+    arm_stop_time_s: float | None = Field(None, description=_doc("arm_stop_time_s"))
+    takeoff_vertical_velocity_m_s: float | None = Field(None, description="skater3d: " + _doc("takeoff_vertical_velocity_m_s"))
+    takeoff_angular_momentum_scale: float | None = Field(None, description="skater3d: " + _doc("takeoff_angular_momentum_scale"))
+    pull_in_time_s: float | None = Field(None, description="skater3d: " + _doc("pull_in_time_s"))
+    pull_in_tightness: float | None = Field(None, description="skater3d: " + _doc("pull_in_tightness"))
+    open_time_s: float | None = Field(None, description="skater3d: " + _doc("open_time_s"))
+
+
+class Sweep(BaseModel):
+    """Many variants in one request: every combination of ``grid`` or the variants of ``list``."""
+
+    model_config = ConfigDict(extra="forbid")
+    grid: dict[str, list[float]] | None = Field(
+        None, description='{"<variation>[.<joint>]": [values…]}, e.g. {"thrust_scale.knee": [0.9, 1.0, 1.1]}.')
+    list_: list[Variations] | None = Field(None, alias="list", description="The variants, each like `variations`.")
+    objective: Objective | None = Field(None, description="What `best` maximises (default: by discipline).")
+
+
+class Optimise(BaseModel):
+    """Maximise ``objective`` over ``parameters`` within bounds, keeping every joint's peak force within
+    ``max_joint_load_increase`` of the baseline's (an extension of the contract)."""
+
+    model_config = ConfigDict(extra="forbid")
+    objective: Objective
+    parameters: dict[str, tuple[float, float]] = Field(
+        ..., description='{"<variation>[.<joint>]": [low, high]} inside the variation\'s own range.')
+    max_joint_load_increase: float = Field(0.2, ge=0, le=2, description="Allowed rise of any joint's peak force over the baseline's (fraction).")
+    max_evaluations: int = Field(60, ge=5, le=400, description="Simulations the search may run.")
+
+
+class SimulationCreate(BaseModel):
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    model: SimModel
+    athlete_id: int
+    from_jump: FromJump | None = None
+    template: str | None = Field(None, description="Without a jump: long_jump or skating_jump (2-D); a jump type for skater3d.")
+    rotations: float | None = Field(None, ge=0, le=4.5, description="skater3d templates: revolutions of the jump.")
+    duration_s: float = Field(..., gt=0, le=5, description="Simulated time from the start (s).")
+    variations: Variations | None = None
+    sweep: Sweep | None = None
+    optimise: Optimise | None = None
+    output_rate_hz: float = Field(200.0, ge=10, le=2000, description="Samples per second of the stored result.")
+    animation: bool = Field(True, description="Render the stick-figure animation (video and GIF).")

@@ -1,0 +1,214 @@
+"""What-if simulations: checked and stored in the request, computed by the worker.
+
+Everything a request can get wrong is found here, before any work: an unknown athlete or jump
+(404), a jump without an analysis, an analysis of another body model, a variation out of range, a
+sweep over the size limit (422).  A good request stores its ``simulations`` row and its jobs in the
+request's transaction, so that both exist or neither does.
+
+Jobs: a single variant or an optimisation is one ``simulation`` job.  A sweep of more than
+:data:`CHUNK_VARIANTS` variants is split into ``sweep`` jobs of that many variants each (any
+worker takes any chunk), plus the ``simulation`` job that answers for the whole request: it
+computes whatever chunk no worker has started, waits for the running ones, and assembles the table.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+from typing import Any
+
+from sqlalchemy import func, select
+from sqlalchemy.orm import Session
+
+from service.athletes.service import get_athlete
+from service.errors import ApiError, not_found
+from service.jobs.service import enqueue, iso, job_to_dict
+from service.jumps.service import get_jump
+from service.models import Analysis, Athlete, Job, Simulation
+from service.simulations.schemas import TEMPLATES_2D, TEMPLATES_3D, SimulationCreate
+from sim.body import build_body
+from sim.whatif.sweep import SweepTooLarge, expand_sweep
+from sim.whatif.variations import BOUNDS, VariationError, validate_variations
+
+#: Variants per ``sweep`` job.
+CHUNK_VARIANTS = 100
+#: Chunk jobs go before other work so that a sweep's request job finds them done or running.
+CHUNK_PRIORITY = 1
+ARTIFACT_ROUTES = {
+    "animation_video": "animation?format=video", "animation_gif": "animation?format=gif",
+    "markers_over_baseline_gif": "animation?format=gif&of=markers",
+    "markers_over_baseline_video": "animation?format=video&of=markers",
+}
+
+
+def simulation_prefix(club_id: int, simulation_id: int) -> str:
+    """Storage prefix of everything a simulation writes."""
+    return f"clubs/{club_id}/simulations/{simulation_id}"
+
+
+def skater3d_api():
+    """The 3-D skater's public entry point (``sim.skater3d.simulate_jump``), or ``None`` while it is missing."""
+    try:
+        module = importlib.import_module("sim.skater3d")
+    except ImportError:
+        return None
+    return getattr(module, "simulate_jump", None)
+
+
+def latest_analysis(session: Session, *, club_id: int, jump_id: int) -> Analysis | None:
+    """The newest analysis of a jump (the one served by default)."""
+    return session.scalars(select(Analysis).where(Analysis.club_id == club_id, Analysis.jump_id == jump_id)
+                           .order_by(Analysis.created_at.desc(), Analysis.id.desc()).limit(1)).first()
+
+
+def _invalid(message: str, code: str = "invalid_simulation", details: Any = None) -> ApiError:
+    return ApiError(422, code, message, details)
+
+
+def _variation_error(e: VariationError) -> ApiError:
+    return ApiError(422, "variation_out_of_range" if "out of range" in e.message else "invalid_variation",
+                    f"{e.field}: {e.message}.", {"field": e.field})
+
+
+def _check_source(session: Session, club_id: int, athlete: Athlete, req: SimulationCreate) -> int | None:
+    """The id of the analysis the simulation starts from (None for a template); 404/422 otherwise."""
+    if req.from_jump is None and req.template is None:
+        raise _invalid("Give from_jump (a jump with an analysis) or a template "
+                       f"({', '.join(TEMPLATES_2D)} for the 2-D models, a jump type for skater3d).")
+    if req.from_jump is not None and req.template is not None:
+        raise _invalid("Give either from_jump or template, not both.")
+    if req.template is not None:
+        allowed = TEMPLATES_3D if req.model == "skater3d" else TEMPLATES_2D
+        if req.template not in allowed:
+            raise _invalid(f"template {req.template!r} is not one of {', '.join(allowed)} for model {req.model}.",
+                           "unknown_template")
+        return None
+    jump = get_jump(session, club_id=club_id, jump_id=req.from_jump.jump_id)
+    if jump.athlete_id != athlete.id:
+        raise _invalid(f"Jump {jump.id} is not a jump of athlete {athlete.id}; simulate it for its own athlete "
+                       f"({jump.athlete_id}).", "jump_athlete_mismatch")
+    analysis = latest_analysis(session, club_id=club_id, jump_id=jump.id)
+    if analysis is None:
+        raise _invalid(f"Jump {jump.id} has no analysis yet: run POST /api/v1/jumps/{jump.id}/analyses first.",
+                       "analysis_missing")
+    analysed = (analysis.options or {}).get("model")
+    if req.model != "skater3d" and analysed != req.model:
+        raise _invalid(f"Jump {jump.id} was analysed with model {analysed!r}; simulate it with that model or "
+                       f"analyse it again with {req.model!r}.", "model_mismatch")
+    return analysis.id
+
+
+def _checked_variations(req: SimulationCreate, joints: list[str], segments: list[str]) -> dict:
+    raw = req.variations.model_dump(exclude_none=True) if req.variations else {}
+    try:
+        validate_variations(raw, model=req.model, duration_s=req.duration_s, joints=joints, segments=segments)
+        if req.sweep is not None:
+            sweep = req.sweep.model_dump(by_alias=True, exclude_none=True)
+            expand_sweep(sweep, base=raw, model=req.model, duration_s=req.duration_s, joints=joints, segments=segments)
+        if req.optimise is not None:
+            for path, (low, high) in req.optimise.parameters.items():
+                name, _, key = path.partition(".")
+                b = BOUNDS.get(name)
+                if b is None or b.neutral is None or (b.keyed is None) != (key == ""):
+                    raise VariationError(f"optimise.parameters.{path}", "choose a numeric variation with a neutral "
+                                         "value, '<name>.<joint>' for per-joint ones (e.g. thrust_scale.knee)")
+                if not low < high:
+                    raise VariationError(f"optimise.parameters.{path}", f"low {low:g} must be below high {high:g}")
+                for v in (low, high):
+                    validate_variations({name: {key: v} if key else v}, model=req.model, duration_s=req.duration_s,
+                                        joints=joints, segments=segments)
+    except SweepTooLarge as e:
+        raise ApiError(422, "sweep_too_large", str(e)[0].upper() + str(e)[1:] + ".",
+                       {"variants": e.count, "limit": e.limit}) from None
+    except VariationError as e:
+        raise _variation_error(e) from None
+    if sum(x is not None for x in (req.sweep, req.optimise)) > 1:
+        raise _invalid("Ask for a sweep or an optimisation in one request, not both.")
+    return raw
+
+
+def create_simulation(session: Session, *, club_id: int, req: SimulationCreate) -> tuple[Simulation, Job]:
+    """Check a simulation request, store it and enqueue its jobs (all in the caller's transaction)."""
+    athlete = get_athlete(session, club_id=club_id, athlete_id=req.athlete_id)
+    if req.model == "skater3d" and skater3d_api() is None:
+        raise ApiError(422, "model_not_available", "The 3-D skater (model skater3d) is not available on this "
+                       "service yet; use hominoid6 or segments12 with the skating_jump template.")
+    analysis_id = _check_source(session, club_id, athlete, req)
+    if req.model == "skater3d":
+        joints, segments = [], []
+    else:
+        body = build_body(req.model, mass_kg=athlete.mass_kg, height_m=athlete.height_m, sex=athlete.sex)
+        joints, segments = body.joint_names, body.segment_names
+    _checked_variations(req, joints, segments)
+    request = req.model_dump(mode="json", by_alias=True, exclude_none=True)
+    n_variants = 0
+    if req.sweep is not None:
+        sweep = request["sweep"]
+        n_variants = len(sweep["list"]) if "list" in sweep else math.prod(len(v) for v in sweep["grid"].values())
+    sim = Simulation(club_id=club_id, athlete_id=athlete.id, jump_id=req.from_jump.jump_id if req.from_jump else None,
+                     request={**request, "analysis_id": analysis_id}, artifacts={}, warnings=[])
+    session.add(sim)
+    session.flush()
+    chunks = [(a, min(a + CHUNK_VARIANTS, n_variants)) for a in range(0, n_variants, CHUNK_VARIANTS)]
+    if len(chunks) > 1:
+        for start, stop in chunks:
+            enqueue(session, club_id=club_id, kind="sweep", priority=CHUNK_PRIORITY,
+                    payload={"simulation_id": sim.id, "start": start, "stop": stop})
+    job = enqueue(session, club_id=club_id, kind="simulation",
+                  payload={"simulation_id": sim.id, "chunks": [list(c) for c in chunks] if len(chunks) > 1 else []})
+    sim.job_id = job.id
+    session.flush()
+    return sim, job
+
+
+def get_simulation(session: Session, *, club_id: int, simulation_id: int) -> Simulation:
+    """The club's simulation, or a 404 ApiError (also for another club's)."""
+    sim = session.get(Simulation, simulation_id)
+    if sim is None or sim.club_id != club_id:
+        raise not_found("simulation", simulation_id)
+    return sim
+
+
+def list_simulations(session: Session, *, club_id: int, athlete_id: int | None, jump_id: int | None,
+                     limit: int, offset: int) -> tuple[list[Simulation], int]:
+    where = [Simulation.club_id == club_id]
+    if athlete_id is not None:
+        where.append(Simulation.athlete_id == athlete_id)
+    if jump_id is not None:
+        where.append(Simulation.jump_id == jump_id)
+    total = session.scalar(select(func.count()).select_from(Simulation).where(*where)) or 0
+    rows = session.scalars(select(Simulation).where(*where).order_by(Simulation.id.desc()).limit(limit).offset(offset))
+    return list(rows), total
+
+
+def artifact_urls(sim: Simulation) -> dict[str, str]:
+    """Where each stored picture of a simulation is served."""
+    base = f"/api/v1/simulations/{sim.id}/"
+    return {name: base + ARTIFACT_ROUTES.get(name, f"plots/{name.removesuffix('_png')}.png")
+            for name in sorted(sim.artifacts or {})}
+
+
+def simulation_to_dict(session: Session, sim: Simulation, storage, *, with_result: bool = True) -> dict[str, Any]:
+    """The contract's simulation object; ``result`` (from storage) once the job has written it."""
+    job = session.get(Job, sim.job_id) if sim.job_id is not None else None
+    status = job.status if job is not None else ("succeeded" if sim.data_key else "failed")
+    out: dict[str, Any] = {"id": sim.id, "status": status, "job": job_to_dict(job) if job else None,
+                           "athlete_id": sim.athlete_id, "jump_id": sim.jump_id, "model": sim.request.get("model"),
+                           "request": {k: v for k, v in sim.request.items() if k != "analysis_id"},
+                           "created_at": iso(sim.created_at), "warnings": list(sim.warnings or []),
+                           "metrics": sim.metrics, "baseline_metrics": sim.baseline_metrics,
+                           "artifacts": artifact_urls(sim)}
+    if with_result and sim.data_key:
+        out["result"] = json.loads(storage.get_bytes(sim.data_key))
+    return out
+
+
+def artifact_key(sim: Simulation, name: str) -> str:
+    """The storage key of a simulation's artifact, or a 404 naming what there is."""
+    key = (sim.artifacts or {}).get(name)
+    if key is None:
+        have = ", ".join(sorted(sim.artifacts or {})) or "none yet"
+        raise ApiError(404, "artifact_not_found", f"Simulation {sim.id} has no {name.replace('_', ' ')} "
+                       f"(it has: {have}).")
+    return key

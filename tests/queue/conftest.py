@@ -1,0 +1,90 @@
+"""Fixtures for the queue tests: settings with the test handlers, direct job creation, worker processes."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from service.db import make_engine, session_factory
+from service.jobs.service import enqueue
+from service.models import Athlete, Club, Job, Jump
+from tests.conftest import make_settings
+from tests.queue.handlers import PLUGINS
+
+
+@pytest.fixture
+def settings(database_url, tmp_path):
+    return make_settings(database_url, tmp_path, job_handler_plugins=PLUGINS, job_lease_s=2.0)
+
+
+@pytest.fixture
+def db(settings):
+    """A session factory on the test database (each ``with db.begin() as s`` is one transaction)."""
+    engine = make_engine(settings.database_url)
+    yield session_factory(engine)
+    engine.dispose()
+
+
+@pytest.fixture
+def seed(db) -> dict:
+    """A club with one athlete and one jump, made directly in the database."""
+    with db.begin() as s:
+        club = Club(name="Queue Club", api_key_hash="0" * 64, api_key_prefix="x")
+        s.add(club)
+        s.flush()
+        athlete = Athlete(club_id=club.id, name="A", discipline="long_jump", sex="male", height_m=1.8, mass_kg=75)
+        s.add(athlete)
+        s.flush()
+        jump = Jump(club_id=club.id, athlete_id=athlete.id, jump_type="long_jump")
+        s.add(jump)
+        s.flush()
+        return {"club_id": club.id, "jump_id": jump.id}
+
+
+@pytest.fixture
+def add_job(db, seed):
+    """``add_job(kind, payload, **kw) -> job id``, committed."""
+
+    def _add(kind: str, payload: dict | None = None, **kwargs) -> int:
+        with db.begin() as s:
+            return enqueue(s, club_id=seed["club_id"], kind=kind, payload=payload or {}, **kwargs).id
+
+    return _add
+
+
+@pytest.fixture
+def job_row(db):
+    """``job_row(id) -> Job`` read fresh."""
+
+    def _get(job_id: int) -> Job:
+        with db() as s:
+            return s.get(Job, job_id)
+
+    return _get
+
+
+def wait_for(predicate, timeout: float = 30.0, interval: float = 0.05, what: str = "condition"):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(interval)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+@pytest.fixture
+def workers(settings):
+    """``workers(n) -> [process]``: real worker processes (spawned); all stopped at teardown."""
+    from worker.runner import start_workers, stop_workers
+
+    started = []
+
+    def _start(n: int = 1, settings_=None):
+        processes = start_workers(settings_ or settings, n)
+        started.extend(processes)
+        return processes
+
+    yield _start
+    stop_workers(started, timeout_s=10)

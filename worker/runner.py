@@ -1,0 +1,438 @@
+"""Workers: claim jobs, run each in a supervised child process, record what became of it.
+
+One worker process (``Worker``) runs one job at a time::
+
+    Worker (supervisor)                          executor (spawned child process)
+    claim a job ------------------ job -------->  handler(ctx); ctx.progress() sets shared
+    heartbeat every min(lease/3, 1 s): renew        memory and raises on cancel / lost lease;
+      the lease, write progress, see cancel         success: one fenced transaction writes the
+    hard timeout / cancel grace: kill the child     results (ctx.on_commit) and marks the job
+    record failure, retry or cancel  <-- outcome -  succeeded
+
+The heartbeat lives in the supervisor, so a numba kernel that holds the child's GIL cannot
+starve it, and a hard timeout is a process kill. The child is started with ``spawn`` (no
+database connection crosses a process start) and reused for the next job; it dies with its
+supervisor (PR_SET_PDEATHSIG). Should the supervisor itself die, the lease expires and
+another worker takes the job over. ``drain(settings)`` runs jobs in the calling process, for tests.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+import multiprocessing as mp
+import os
+import signal
+import sys
+import threading
+import time
+import traceback
+from dataclasses import dataclass
+from sqlalchemy import Engine
+from sqlalchemy.engine import make_url
+
+from service.config import Settings
+from service.db import make_engine, read_only_sessions, session_factory
+from service.jobs import queue
+from service.jobs.queue import Claim, JobCancelled, LeaseLost
+from service.storage import Storage, storage_from_settings
+from worker.context import Beat, JobContext
+from worker.errors import JobError
+
+log = logging.getLogger("jumplab.worker")
+SPAWN = mp.get_context("spawn")
+STAGE_BYTES = 200
+PR_SET_PDEATHSIG = 1
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What became of one attempt: succeeded, failed (retryable or not), cancelled or lease_lost."""
+
+    status: str
+    code: str = ""
+    message: str = ""
+    retryable: bool = False
+
+
+def execute(claim: Claim, *, settings: Settings, storage: Storage, engine: Engine, beat: Beat) -> Outcome:
+    """Run the claimed job's handler; on success commit its results and the job's end in one
+    transaction fenced by the lease. Failures are returned, not written (see ``record``)."""
+    from worker.jobs import handler_for
+
+    try:
+        handler = handler_for(claim.kind, settings.job_handler_plugins)
+    except Exception as exc:
+        return Outcome("failed", "handler_import_failed", f"The {claim.kind} handler does not load: {exc}", retryable=False)
+    if handler is None:
+        return Outcome("failed", "unknown_job_kind", f"No worker handler for job kind {claim.kind!r}.", retryable=False)
+    ctx = JobContext(claim, settings=settings, storage=storage, read_sessions=read_only_sessions(engine), beat=beat)
+    try:
+        result = handler(ctx)
+        with session_factory(engine, info={"storage": storage}).begin() as session:
+            queue.complete(session, claim, result)
+            for hook in ctx.commit_hooks:
+                hook(session)
+        return Outcome("succeeded")
+    except JobCancelled:
+        return Outcome("cancelled")
+    except LeaseLost:
+        return Outcome("lease_lost")
+    except JobError as exc:
+        return Outcome("failed", exc.code, exc.message, retryable=False)
+    except Exception as exc:
+        log.warning("job %s (%s) attempt %s failed:\n%s", claim.job_id, claim.kind, claim.attempt, traceback.format_exc())
+        return Outcome("failed", "job_error", f"{type(exc).__name__}: {exc}"[:2000], retryable=True)
+
+
+def record(engine: Engine, claim: Claim, outcome: Outcome, settings: Settings) -> None:
+    """Write a failed or cancelled attempt's end (success was written by ``execute``)."""
+    if outcome.status in ("succeeded", "lease_lost"):
+        return
+    with session_factory(engine).begin() as session:
+        if outcome.status == "cancelled":
+            queue.mark_cancelled(session, claim)
+        else:
+            queue.fail(
+                session,
+                claim,
+                code=outcome.code,
+                message=outcome.message,
+                retryable=outcome.retryable,
+                backoff_base_s=settings.job_backoff_base_s,
+                backoff_max_s=settings.job_backoff_max_s,
+            )
+
+
+def claim_next(engine: Engine, settings: Settings) -> Claim | None:
+    with session_factory(engine).begin() as session:
+        return queue.claim(session, lease_s=settings.job_lease_s)
+
+
+# --- in-process: drain --------------------------------------------------------------------
+
+
+class _DatabaseBeat:
+    """Progress written straight to the job row (no supervisor), at most every ``interval_s``."""
+
+    def __init__(self, engine: Engine, claim: Claim, settings: Settings, interval_s: float = 0.2):
+        self.engine, self.claim, self.settings, self.interval_s = engine, claim, settings, interval_s
+        self.last = 0.0
+
+    def __call__(self, fraction: float, stage: str) -> None:
+        now = time.monotonic()
+        if now - self.last < self.interval_s:
+            return
+        self.last = now
+        with session_factory(self.engine).begin() as session:
+            cancel = queue.heartbeat(session, self.claim, lease_s=self.settings.job_lease_s, progress=fraction, stage=stage)
+        if cancel:
+            raise JobCancelled()
+
+
+def drain(settings: Settings, *, max_jobs: int | None = None) -> int:
+    """Run every runnable job in this process until none is left; answers how many ran.
+
+    For tests and scripts: request -> drain -> GET the result. Jobs waiting for a retry's
+    backoff are not waited for. No hard timeout (that needs a child process).
+    """
+    engine = make_engine(settings.database_url)
+    storage = storage_from_settings(settings)
+    ran = 0
+    try:
+        while max_jobs is None or ran < max_jobs:
+            claim = claim_next(engine, settings)
+            if claim is None:
+                break
+            outcome = execute(claim, settings=settings, storage=storage, engine=engine, beat=_DatabaseBeat(engine, claim, settings))
+            record(engine, claim, outcome, settings)
+            ran += 1
+    finally:
+        engine.dispose()
+    return ran
+
+
+# --- the executor child process -----------------------------------------------------------
+
+
+def _die_with_parent(sig: int) -> None:
+    """Ask Linux to send ``sig`` to this process when its parent dies (no-op elsewhere)."""
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, sig)
+        except OSError:
+            pass
+
+
+class _SharedState:
+    """Progress, stage and the two stop flags, shared between supervisor and executor."""
+
+    def __init__(self):
+        self.progress = SPAWN.Value("d", 0.0)
+        self.stage = SPAWN.Array("c", STAGE_BYTES)
+        self.cancel = SPAWN.Event()
+        self.lost = SPAWN.Event()
+
+    def reset(self) -> None:
+        self.progress.value = 0.0
+        self.stage.value = b"running"
+        self.cancel.clear()
+        self.lost.clear()
+
+    def beat(self, fraction: float, stage: str) -> None:
+        self.progress.value = fraction
+        self.stage.value = stage.encode("utf-8", "replace")[: STAGE_BYTES - 1]
+        if self.lost.is_set():
+            raise LeaseLost()
+        if self.cancel.is_set():
+            raise JobCancelled()
+
+    def read(self) -> tuple[float, str]:
+        return self.progress.value, self.stage.value.decode("utf-8", "replace")
+
+
+def _executor_main(settings: Settings, conn, shared: _SharedState, parent_pid: int) -> None:
+    """Body of the executor process: run jobs sent by the supervisor until the pipe closes."""
+    _die_with_parent(signal.SIGKILL)
+    if os.getppid() != parent_pid:
+        return
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the supervisor's to handle
+    engine = make_engine(settings.database_url)
+    storage = storage_from_settings(settings)
+    while True:
+        try:
+            claim = conn.recv()
+        except (EOFError, OSError):
+            return
+        conn.send(execute(claim, settings=settings, storage=storage, engine=engine, beat=shared.beat))
+
+
+class _Executor:
+    def __init__(self, settings: Settings):
+        self.shared = _SharedState()
+        self.conn, child_conn = SPAWN.Pipe()
+        self.process = SPAWN.Process(
+            target=_executor_main, args=(settings, child_conn, self.shared, os.getpid()), name="jumplab-job", daemon=False
+        )
+        self.process.start()
+        child_conn.close()
+
+    def kill(self) -> None:
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join(5)
+        self.conn.close()
+
+
+# --- the supervisor -------------------------------------------------------------------------
+
+
+class Worker:
+    """Claims jobs one at a time and supervises their executor process (see module docstring)."""
+
+    def __init__(self, settings: Settings):
+        self.settings = settings
+        self.engine = make_engine(settings.database_url)
+        self.stop_requested = threading.Event()
+        self.stop_now = threading.Event()
+        self.executor: _Executor | None = None
+        self.jobs_done = 0
+        self._listener = None
+
+    def request_stop(self, *_args) -> None:
+        """First call: finish or hand back the current job, then stop. Second call: stop at once."""
+        if self.stop_requested.is_set():
+            self.stop_now.set()
+        self.stop_requested.set()
+
+    def run(self, *, max_jobs: int | None = None) -> int:
+        """Work until asked to stop (or after ``max_jobs``); answers the number of jobs run."""
+        log.info("worker %s started on %s", os.getpid(), make_url(self.settings.database_url).render_as_string())
+        try:
+            while not self.stop_requested.is_set() and (max_jobs is None or self.jobs_done < max_jobs):
+                try:
+                    claim = claim_next(self.engine, self.settings)
+                except Exception:
+                    log.exception("could not claim a job; retrying")
+                    self.stop_requested.wait(self.settings.worker_poll_s)
+                    continue
+                if claim is None:
+                    self._wait_for_work()
+                    continue
+                self.supervise(claim)
+                self.jobs_done += 1
+        finally:
+            if self.executor is not None:
+                self.executor.kill()
+            if self._listener is not None:
+                self._listener.close()
+            self.engine.dispose()
+        return self.jobs_done
+
+    def _wait_for_work(self) -> None:
+        """Sleep until the poll interval passes, a NOTIFY arrives (PostgreSQL) or stop is asked."""
+        timeout = self.settings.worker_poll_s
+        if self.engine.dialect.name != "postgresql":
+            self.stop_requested.wait(timeout)
+            return
+        try:
+            if self._listener is None:
+                import psycopg
+
+                conninfo = make_url(self.settings.database_url).set(drivername="postgresql").render_as_string(hide_password=False)
+                self._listener = psycopg.connect(conninfo, autocommit=True)
+                self._listener.execute(f"LISTEN {queue.NOTIFY_CHANNEL}")
+            for _ in self._listener.notifies(timeout=timeout, stop_after=1):
+                pass
+        except Exception:
+            log.warning("LISTEN connection failed; polling instead", exc_info=True)
+            if self._listener is not None:
+                self._listener.close()
+                self._listener = None
+            self.stop_requested.wait(timeout)
+
+    def _heartbeat(self, claim: Claim) -> bool:
+        fraction, stage = self.executor.shared.read()
+        with session_factory(self.engine).begin() as session:
+            return queue.heartbeat(session, claim, lease_s=self.settings.job_lease_s, progress=fraction, stage=stage)
+
+    def supervise(self, claim: Claim) -> None:
+        """Run one claimed job in the executor and record its outcome."""
+        s = self.settings
+        if self.executor is None or not self.executor.process.is_alive():
+            self.executor = _Executor(s)
+        executor = self.executor
+        executor.shared.reset()
+        executor.conn.send(claim)
+        started = time.monotonic()
+        interval = min(s.job_lease_s / 3, 1.0)
+        next_beat = started + interval
+        kill_at: float | None = None  # after a cancel or a lost lease: the grace period's end
+        kill_outcome: Outcome | None = None
+        stop_deadline: float | None = None
+        outcome: Outcome | None = None
+        while outcome is None:
+            now = time.monotonic()
+            wake = min(next_beat, started + s.job_timeout_s, kill_at or float("inf"), stop_deadline or float("inf"))
+            if executor.conn.poll(max(wake - now, 0.0)):
+                try:
+                    outcome = executor.conn.recv()
+                except (EOFError, OSError):
+                    outcome = self._crashed(executor)
+                continue
+            if not executor.process.is_alive():
+                outcome = self._crashed(executor)
+                continue
+            now = time.monotonic()
+            if self.stop_requested.is_set() and stop_deadline is None:
+                stop_deadline = now + (0.0 if self.stop_now.is_set() else s.worker_shutdown_grace_s)
+            if stop_deadline is not None and (now >= stop_deadline or self.stop_now.is_set()):
+                self._kill_executor()
+                self._hand_back(claim)
+                return
+            if now >= started + s.job_timeout_s:
+                self._kill_executor()
+                outcome = Outcome(
+                    "failed", "timeout", f"The job ran longer than the limit of {s.job_timeout_s:g} s and was stopped.", retryable=False
+                )
+                continue
+            if kill_at is not None and now >= kill_at:
+                self._kill_executor()
+                outcome = kill_outcome
+                continue
+            if now >= next_beat:
+                next_beat = now + interval
+                try:
+                    if self._heartbeat(claim) and kill_at is None:
+                        executor.shared.cancel.set()
+                        kill_at, kill_outcome = now + s.job_cancel_grace_s, Outcome("cancelled")
+                except LeaseLost:
+                    executor.shared.lost.set()
+                    kill_at, kill_outcome = now + min(s.job_cancel_grace_s, s.job_lease_s / 3), Outcome("lease_lost")
+                    next_beat = float("inf")
+                except Exception:
+                    log.warning("heartbeat for job %s failed; trying again", claim.job_id, exc_info=True)
+        try:
+            record(self.engine, claim, outcome, s)
+        except Exception:
+            log.exception("could not record the outcome of job %s; its lease will expire", claim.job_id)
+        log.info("job %s (%s) attempt %s: %s %s", claim.job_id, claim.kind, claim.attempt, outcome.status, outcome.code)
+
+    def _crashed(self, executor: _Executor) -> Outcome:
+        executor.process.join(5)
+        code = executor.process.exitcode
+        self.executor = None
+        executor.conn.close()
+        how = f"was killed by signal {-code}" if code is not None and code < 0 else f"exited with code {code}"
+        return Outcome(
+            "failed",
+            "worker_crashed",
+            f"The job's process {how} (a crash, or out of memory); it is retried while attempts remain.",
+            retryable=True,
+        )
+
+    def _kill_executor(self) -> None:
+        if self.executor is not None:
+            self.executor.kill()
+            self.executor = None
+
+    def _hand_back(self, claim: Claim) -> None:
+        """Shutting down mid-job: queue the job again without counting the attempt."""
+        try:
+            with session_factory(self.engine).begin() as session:
+                queue.release(session, claim)
+            log.info("handed job %s back to the queue", claim.job_id)
+        except Exception:
+            log.exception("could not hand job %s back; its lease will expire", claim.job_id)
+
+
+# --- entry points ---------------------------------------------------------------------------
+
+
+def worker_main(settings: Settings, *, die_with_parent: bool = False) -> None:
+    """Run one worker in this process until SIGTERM or SIGINT."""
+    if die_with_parent:
+        _die_with_parent(signal.SIGTERM)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s[%(process)d] %(levelname)s %(message)s")
+    worker = Worker(settings)
+    signal.signal(signal.SIGTERM, worker.request_stop)
+    signal.signal(signal.SIGINT, worker.request_stop)
+    worker.run()
+
+
+def start_workers(settings: Settings, count: int) -> list[mp.process.BaseProcess]:
+    """Start ``count`` worker processes (spawn); they stop on SIGTERM and die with this process."""
+    processes = []
+    for i in range(count):
+        process = SPAWN.Process(target=worker_main, args=(settings,), kwargs={"die_with_parent": True}, name=f"jumplab-worker-{i}")
+        process.start()
+        processes.append(process)
+    return processes
+
+
+def stop_workers(processes: list[mp.process.BaseProcess], timeout_s: float) -> None:
+    """SIGTERM every worker, wait up to ``timeout_s``, then kill what is left."""
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    deadline = time.monotonic() + timeout_s
+    for process in processes:
+        process.join(max(deadline - time.monotonic(), 0.1))
+        if process.is_alive():
+            process.kill()
+            process.join(5)
+
+
+def run_workers(settings: Settings, concurrency: int) -> None:
+    """Run ``concurrency`` workers until SIGTERM/SIGINT; one runs in this process itself."""
+    if concurrency <= 1:
+        worker_main(settings)
+        return
+    processes = start_workers(settings, concurrency)
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    while not stop.is_set() and any(p.is_alive() for p in processes):
+        stop.wait(0.5)
+    stop_workers(processes, settings.worker_shutdown_grace_s + 5)
+
