@@ -1,0 +1,171 @@
+"""Clip upload, probing, ingest, download and frames; bad uploads leave nothing behind."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+
+import cv2
+import numpy as np
+import pytest
+from sqlalchemy import func, select
+
+from service.models import Clip, Job
+
+
+def stored_files(settings) -> list[str]:
+    root = settings.data_dir.parent / "storage"
+    found = [str(p.relative_to(root)) for p in root.rglob("*") if p.is_file()] if root.exists() else []
+    tmp = settings.upload_tmp_dir
+    found += [str(p) for p in tmp.rglob("*") if p.is_file()] if tmp.exists() else []
+    return found
+
+
+def put_clip(client, headers, jump_id, data, **params):
+    return client.put(
+        f"/api/v1/jumps/{jump_id}/clip", content=data, params=params, headers={**headers, "Content-Type": "application/octet-stream"}
+    )
+
+
+def test_upload_probe_ingest_and_frames(client, club, jump, make_clip, drain, app):
+    _, headers = club
+    data = make_clip(frames=12, size=(64, 48), fps=30).read_bytes()
+    response = put_clip(client, headers, jump["id"], data, capture_fps=500)
+    assert response.status_code == 201, response.text
+    clip = response.json()
+    assert (clip["frames"], clip["width"], clip["height"]) == (12, 64, 48)
+    assert clip["container_fps"] == 30 and clip["capture_fps"] == 500
+    assert clip["duration_s"] == pytest.approx(12 / 500)
+    assert clip["sha256"] == hashlib.sha256(data).hexdigest() and clip["size_bytes"] == len(data)
+    assert clip["job"]["kind"] == "clip_ingest" and clip["job"]["status"] == "queued" and clip["status"] == "ingesting"
+
+    assert drain() == 1
+    job = client.get(f"/api/v1/jobs/{clip['job']['id']}", headers=headers).json()
+    assert job["status"] == "succeeded" and job["result"]["frames_decoded"] == 12
+    assert client.get(f"/api/v1/jumps/{jump['id']}", headers=headers).json()["clip"]["status"] == "ready"
+
+    download = client.get(f"/api/v1/jumps/{jump['id']}/clip", headers=headers)
+    assert download.status_code == 200 and download.content == data and download.headers["content-type"] == "video/x-msvideo"
+
+    frame = client.get(f"/api/v1/jumps/{jump['id']}/clip/frames/11.png", headers=headers)
+    assert frame.status_code == 200 and frame.headers["content-type"] == "image/png"
+    image = cv2.imdecode(np.frombuffer(frame.content, np.uint8), cv2.IMREAD_COLOR)
+    assert image.shape == (48, 64, 3)
+    poster = client.get(f"/api/v1/jumps/{jump['id']}/clip/poster.png", headers=headers)
+    assert poster.status_code == 200 and poster.content.startswith(b"\x89PNG")
+
+    missing = client.get(f"/api/v1/jumps/{jump['id']}/clip/frames/12.png", headers=headers)
+    assert missing.status_code == 404 and "0 to 11" in missing.json()["error"]["message"]
+
+
+def test_container_rate_is_used_without_override(client, club, jump, make_clip):
+    _, headers = club
+    clip = put_clip(client, headers, jump["id"], make_clip(frames=5, fps=25).read_bytes()).json()
+    assert clip["capture_fps"] == 25 and clip["duration_s"] == pytest.approx(0.2)
+
+
+def test_new_upload_replaces_the_clip_and_its_file(client, club, jump, make_clip, settings, drain):
+    _, headers = club
+    put_clip(client, headers, jump["id"], make_clip(frames=5).read_bytes())
+    drain()
+    second = put_clip(client, headers, jump["id"], make_clip(frames=7, seed=1).read_bytes())
+    assert second.status_code == 201 and second.json()["frames"] == 7
+    files = stored_files(settings)
+    assert len([f for f in files if f.endswith(".bin")]) == 1 and not [f for f in files if f.endswith(".png")]
+    assert client.delete(f"/api/v1/jumps/{jump['id']}", headers=headers).status_code == 204
+    assert stored_files(settings) == []
+
+
+def _png() -> bytes:
+    ok, png = cv2.imencode(".png", np.zeros((48, 64, 3), np.uint8))
+    return png.tobytes()
+
+
+def _zero_frames(tmp_path) -> bytes:
+    path = tmp_path / "empty.avi"
+    cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 30, (64, 48)).release()
+    return path.read_bytes()
+
+
+@pytest.mark.parametrize("kind", ["random", "png", "truncated", "zero_frames", "empty", "text"])
+def test_undecodable_uploads_are_415_and_leave_nothing(kind, client, club, jump, make_clip, settings, app, tmp_path):
+    _, headers = club
+    whole = make_clip(frames=20).read_bytes()
+    data = {
+        "random": os.urandom(50_000),
+        "png": _png(),
+        "truncated": whole[: len(whole) // 2],
+        "zero_frames": _zero_frames(tmp_path),
+        "empty": b"",
+        "text": b"frame,t,marker\n1,0.0,hip\n" * 100,
+    }[kind]
+    response = put_clip(client, headers, jump["id"], data)
+    assert response.status_code == 415, response.text
+    error = response.json()["error"]
+    assert error["code"] == "not_a_video" and len(error["message"]) > 20
+    assert stored_files(settings) == []
+    with app.state.session_factory() as s:
+        assert s.scalar(select(func.count()).select_from(Clip)) == 0
+        assert s.scalar(select(func.count()).select_from(Job)) == 0
+    assert client.get(f"/api/v1/jumps/{jump['id']}/clip", headers=headers).status_code == 404
+
+
+def test_a_form_upload_is_refused_with_how_to(client, club, jump, make_clip):
+    _, headers = club
+    response = client.put(f"/api/v1/jumps/{jump['id']}/clip", files={"file": make_clip().read_bytes()}, headers=headers)
+    assert response.status_code == 415 and "--data-binary" in response.json()["error"]["message"]
+
+
+@pytest.fixture
+def small_limit_client(database_url, tmp_path):
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    from tests.conftest import make_settings
+
+    settings = make_settings(database_url, tmp_path, max_upload_bytes=20_000)
+    with TestClient(create_app(settings)) as client:
+        yield client, settings
+
+
+def test_oversize_upload_is_413_and_leaves_nothing(small_limit_client, admin_headers, make_clip):
+    client, settings = small_limit_client
+    key = client.post("/api/v1/clubs", json={"name": "c"}, headers=admin_headers).json()["api_key"]
+    headers = {"Authorization": f"Bearer {key}"}
+    athlete = client.post(
+        "/api/v1/athletes", json={"name": "a", "discipline": "long_jump", "sex": "male", "height_m": 1.8, "mass_kg": 70}, headers=headers
+    ).json()
+    jump = client.post("/api/v1/jumps", json={"athlete_id": athlete["id"], "jump_type": "long_jump"}, headers=headers).json()
+    data = make_clip(frames=40, size=(160, 120)).read_bytes()
+    assert len(data) > 20_000
+    declared = put_clip(client, headers, jump["id"], data)
+    assert declared.status_code == 413 and declared.json()["error"]["code"] == "clip_too_large"
+
+    def chunks():  # no Content-Length: the cap applies while streaming
+        for i in range(0, len(data), 4096):
+            yield data[i : i + 4096]
+
+    streamed = client.put(f"/api/v1/jumps/{jump['id']}/clip", content=chunks(), headers={**headers, "Content-Type": "video/x-msvideo"})
+    assert streamed.status_code == 413
+    assert stored_files(settings) == []
+
+
+def test_capture_fps_must_be_positive(client, club, jump, make_clip):
+    _, headers = club
+    response = put_clip(client, headers, jump["id"], make_clip().read_bytes(), capture_fps=-5)
+    assert response.status_code == 422 and "capture_fps" in response.json()["error"]["message"]
+
+
+def test_ingest_fails_clearly_on_a_broken_frame(client, club, jump, make_clip, drain, app, settings):
+    """A clip whose middle frame is garbage passes the probe (first and last decode) but not ingest."""
+    _, headers = club
+    data = bytearray(make_clip(frames=9).read_bytes())
+    positions = [i for i in range(len(data)) if data[i : i + 4] == b"00dc"]
+    middle = positions[5]  # the 5th frame's chunk (the first match is in the header list)
+    data[middle + 8 : middle + 400] = bytes(392)  # wipe the JPEG start: "no JPEG data"
+    response = put_clip(client, headers, jump["id"], bytes(data))
+    assert response.status_code == 201, response.text
+    drain()
+    job = client.get(f"/api/v1/jobs/{response.json()['job']['id']}", headers=headers).json()
+    assert job["status"] == "failed" and job["error"]["code"] == "undecodable_frame"
+    assert client.get(f"/api/v1/jumps/{jump['id']}", headers=headers).json()["clip"]["status"] == "unreadable"
