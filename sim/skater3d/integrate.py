@@ -121,6 +121,8 @@ def stable_time_step(model: SkaterModel, quat: np.ndarray) -> float:
     the leapfrog step is stable for dt < 2 (√(1 + ζ²) - ζ) / ω_max.
     """
     n = len(model.mass)
+    if len(model.k) == 0:
+        return math.inf  # free rigid bodies: the rotation splitting is exact, no explicit limit
     Mm = np.zeros((6 * n, 6 * n))
     R = [Rotation.from_quat(np.roll(q, -1)).as_matrix() for q in quat]
     for i in range(n):
@@ -188,13 +190,15 @@ class Trajectory:
 def integrate(model: SkaterModel, state0: State, sched: np.ndarray, *, duration_s: float,
               output_hz: float = 100.0, dt: float | None = None, scheme: str = "corrected",
               stop_at_landing: bool = True, progress: Callable[[float], None] | None = None,
-              chunk_s: float = 0.05) -> Trajectory:
+              expected_s: float | None = None, chunk_s: float = 0.05) -> Trajectory:
     """Integrate from ``state0`` (t = 0) for ``duration_s`` or until a blade reaches the ice.
 
     sched: the arm schedule (t_pull, tau_pull, tightness, t_open, tau_open), see
     :func:`kernels.arm_schedule`.  output_hz: recording rate; dt defaults to the stability limit
     × TIME_STEP_SAFETY, rounded down to a whole fraction of the output interval; a given dt above
-    the limit is refused.  progress(fraction) is called after every chunk of ``chunk_s``.
+    the limit is refused.  progress(fraction) is called after every chunk of ``chunk_s`` with the
+    simulated time over ``expected_s`` (default duration_s; below 1 until the run ends) and with 1
+    at the end.
     """
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {sorted(SCHEMES)}, got {scheme!r}")
@@ -250,7 +254,9 @@ def integrate(model: SkaterModel, state0: State, sched: np.ndarray, *, duration_
         for key in rec:
             rec[key].append(buf[key][:nrec])
         if progress is not None:
-            progress(min(done / n_total, 1.0))
+            progress(min(diag[K.D_TIME] / (expected_s or duration_s), 0.99))
+    if progress is not None:
+        progress(1.0)
     landed = bool(diag[K.D_LANDED])
     t_land = None
     if landed:
@@ -266,7 +272,7 @@ def _check_finite(model: SkaterModel, s: State, gaps: np.ndarray, t: float) -> N
     """Stop a run whose state is not finite or whose joints have come apart, naming the joint."""
     g = np.linalg.norm(gaps, axis=1)
     finite = all(np.isfinite(a).all() for a in (s.pos, s.vel, s.quat, s.angm)) and np.isfinite(g).all()
-    if finite and g.max() < EXPLODED_GAP_M:
+    if finite and (g.size == 0 or g.max() < EXPLODED_GAP_M):
         return
     j = int(np.nanargmax(np.where(np.isfinite(g), g, np.inf)))
     raise FloatingPointError(f"skater3d: the simulation became unstable at t = {t:.4f} s: joint "

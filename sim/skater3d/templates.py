@@ -18,8 +18,8 @@ Typical take-off values, and where they come from:
   schedule exactly* (quasi-static plan): L = 2π N / ∫₀ᵀ (I(s(t))⁻¹)_yy dt, with I(s) the whole-body
   inertia tensor of the posture s.  The dynamic simulation (servo lag, centrifugal loads, coupled
   segments) is then a check of the plan: it lands within a few hundredths of a turn of N.  The
-  resulting spin rate in the tight position (5.5-6.5 rev/s for triples and quads with this body)
-  lies in the 5-7 rev/s range reported for them.
+  resulting peak spin rate in the tight position (about 6 rev/s for triples, 6.8 for a triple
+  axel and 7.4 for quads, for a 50 kg, 1.60 m skater) is near the 5-7 rev/s reported for them.
 
 Variations (each optional; absent or equal to the default gives the baseline exactly):
 ``takeoff_vertical_velocity_m_s``, ``takeoff_angular_momentum_scale`` (× the planned L),
