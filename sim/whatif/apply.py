@@ -1,0 +1,190 @@
+"""Variations turned into a changed initial state and joint drive (skating paper, "Application").
+
+Each variation changes what its name says and nothing else; with no variation the baseline's own
+setup is returned, the very same objects, so that the run is the baseline bit for bit.
+
+* ``approach_speed_scale`` k: every segment's horizontal velocity gains (k − 1)·v_x of the CoM (a
+  rigid translation: the joints stay closed, the CoM's horizontal velocity becomes k·v_x).
+* ``takeoff_posture_deg`` {joint or segment: δ}: a joint angle φ = θ_child − θ_parent larger by δ;
+  a segment turned by δ.  The support foot stays put: what turns is the part of the body beyond the
+  joint (or segment), seen from the support foot, and the tracked target of that joint is offset
+  by δ throughout.
+* ``thrust_scale`` {joint: k}: the joint's muscle moment × k.
+* ``takeoff_duration_scale`` k: the drive of the take-off contact stretched in time by k (what
+  followed the take-off comes (k − 1)·T later).
+* ``timing_shift_s`` {joint: s}: the joint's moment and target curve s later.
+* ``free_leg_angle_deg`` δ: the free thigh δ further forward (hip flexion of the free leg), in the
+  initial pose and in the tracked target.
+* ``arm_stop_time_s`` T: from T after the start, shoulders, elbows and the free leg's hip and knee
+  hold their angles relative to the trunk (their muscles brake them): their momentum passes to the
+  body.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any, Mapping
+
+import numpy as np
+
+from sim.body import Body, pose_tails, rotation
+from sim.simulation import AngleTracking, State, TorqueDrive, initial_state
+
+from .baseline import Baseline
+from .engine import Setup
+
+ARM_JOINTS = ("shoulder", "elbow")
+
+
+def _subtree(body: Body, segment: str) -> set[str]:
+    """The segment and everything hanging from it in the body's tree."""
+    out = {segment}
+    for s in body.segments:          # parents come before children
+        if s.parent in out:
+            out.add(s.name)
+    return out
+
+
+def _beyond_joint(body: Body, joint: str, stance_foot: str) -> tuple[set[str], float]:
+    """The segments that turn when ``joint``'s angle grows, seen from the support foot, and the sign
+    of their turn: the child's subtree turns +δ, unless it holds the support foot, in which case the
+    rest of the body turns −δ."""
+    jt = next(j for j in body.joints if j.name == joint)
+    below = _subtree(body, jt.child)
+    if stance_foot in below:
+        return set(body.segment_names) - below, -1.0
+    return below, 1.0
+
+
+def _beyond_segment(body: Body, segment: str, stance_foot: str) -> set[str]:
+    """The segments that turn with ``segment`` when it is turned, the support foot kept in place:
+    those whose path to the support foot passes through it (all of them for the support foot)."""
+    if segment == stance_foot:
+        return set(body.segment_names)
+    for child in (s.name for s in body.segments if s.parent == segment):
+        below = _subtree(body, child)
+        if stance_foot in below:
+            return set(body.segment_names) - below
+    return _subtree(body, segment)
+
+
+def _joint_offsets(body: Body, posture: Mapping[str, float], stance_foot: str) -> tuple[np.ndarray, dict[str, float]]:
+    """Turn of every segment (rad) and change of every joint's target (rad) for posture offsets."""
+    turn = np.zeros(len(body.segments))
+    target: dict[str, float] = {}
+    for key, deg in posture.items():
+        d = math.radians(deg)
+        if key in body.joint_names:
+            segs, sign = _beyond_joint(body, key, stance_foot)
+            for s in segs:
+                turn[body.index(s)] += sign * d
+        else:
+            for s in _beyond_segment(body, key, stance_foot):
+                turn[body.index(s)] += d
+    for jt in body.joints:
+        change = turn[body.index(jt.child)] - turn[body.index(jt.parent)]
+        if change != 0.0:
+            target[jt.name] = change
+    return turn, target
+
+
+def _turned_state(body: Body, state: State, turn: np.ndarray, stance_foot: str) -> State:
+    """The state with segments turned by ``turn`` (rad), the support foot's toe where it was, the
+    angular velocities and the CoM velocity unchanged."""
+    angles = state.angles + turn
+    foot = body.index(stance_foot)
+    toe_local = np.asarray(body.segment(stance_foot).points[body.segment(stance_foot).tail])
+    com_local = np.asarray(body.segment(stance_foot).com_local)
+    toe_before = state.positions[foot] + rotation(state.angles[foot]) @ (toe_local - com_local)
+    tails = pose_tails(body, (0.0, 0.0), angles)
+    toe_now = tails[foot] + rotation(angles[foot]) @ toe_local
+    root_tail = toe_before - toe_now
+    return initial_state(body, angles, state.angular_velocities, root_tail=root_tail,
+                         com_velocity=state.com_velocity(body), time_s=state.time_s)
+
+
+def _time_map(t: np.ndarray, t0: float, t1: float, scale: float) -> np.ndarray:
+    """Times of the take-off [t0, t1] stretched by ``scale`` about t0; later times shifted."""
+    out = t.copy()
+    inside = (t > t0) & (t <= t1)
+    out[inside] = t0 + (t[inside] - t0) * scale
+    out[t > t1] = t[t > t1] + (t1 - t0) * (scale - 1.0)
+    return out
+
+
+def _tracking_like(base: AngleTracking, t: np.ndarray, angles: Mapping[str, np.ndarray]) -> AngleTracking:
+    return AngleTracking(t, angles, natural_hz=base.natural_hz, damping_ratio=base.damping_ratio,
+                         gains=base.gains)
+
+
+def _shift_targets(tracking: AngleTracking, shifts: Mapping[str, float]) -> AngleTracking:
+    """Target curves of the named joints moved later by their shift (s), held outside their samples."""
+    t_new = np.unique(np.concatenate([tracking.t] + [tracking.t + s for s in shifts.values()]))
+    return _tracking_like(tracking, t_new, {j: np.interp(t_new, tracking.t + shifts.get(j, 0.0), v)
+                                            for j, v in tracking.angles.items()})
+
+
+def _stop_after(torque: TorqueDrive | None, tracking: AngleTracking, joints: list[str], t_stop: float):
+    """From ``t_stop`` on, the named joints' targets hold their value at ``t_stop`` and their muscle
+    moments end (the PD tracking alone holds them)."""
+    t_new = np.unique(np.concatenate([tracking.t, [t_stop]]))
+    held = {}
+    for j, v in tracking.angles.items():
+        w = np.interp(t_new, tracking.t, v)
+        if j in joints:
+            w[t_new >= t_stop] = np.interp(t_stop, tracking.t, v)
+        held[j] = w
+    tracking = _tracking_like(tracking, t_new, held)
+    if torque is not None:
+        tt = np.unique(np.concatenate([torque.t, [t_stop, np.nextafter(t_stop, np.inf)]]))
+        torque = TorqueDrive(tt, {j: np.where((tt > t_stop) & (j in joints), 0.0, np.interp(tt, torque.t, v))
+                                  for j, v in torque.torques.items()})
+    return torque, tracking
+
+
+def varied_setup(baseline: Baseline, variations: Mapping[str, Any]) -> Setup:
+    """The baseline's setup changed by validated variations (see the module docstring).
+
+    variations: the output of :func:`sim.whatif.variations.validate_variations` (neutral entries
+    dropped).  No variation → the baseline's own setup object.
+    """
+    setup = baseline.setup
+    if not variations:
+        return setup
+    body = setup.body
+    state, torque, tracking = setup.state, setup.torque, setup.tracking
+    stance_foot = "foot" + baseline.stance
+    posture = dict(variations.get("takeoff_posture_deg", {}))
+    if "free_leg_angle_deg" in variations:
+        if baseline.free_leg is None:
+            raise ValueError(f"free_leg_angle_deg needs a body with two legs; {body.model} has one")
+        hip = "hip" + baseline.free_leg
+        posture[hip] = posture.get(hip, 0.0) + variations["free_leg_angle_deg"]
+    if posture:
+        turn, target = _joint_offsets(body, posture, stance_foot)
+        state = _turned_state(body, state, turn, stance_foot)
+        tracking = _tracking_like(tracking, tracking.t, {j: v + target.get(j, 0.0) for j, v in tracking.angles.items()})
+    if "approach_speed_scale" in variations:
+        vx = state.com_velocity(body)[0]
+        vel = state.velocities.copy()
+        vel[:, 0] += (variations["approach_speed_scale"] - 1.0) * vx
+        state = replace(state, velocities=vel)
+    if "thrust_scale" in variations and torque is not None:
+        torque = torque.scaled(variations["thrust_scale"])
+    if "takeoff_duration_scale" in variations:
+        t0, t1 = baseline.takeoff_s
+        k = variations["takeoff_duration_scale"]
+        tracking = _tracking_like(tracking, _time_map(tracking.t, t0, t1, k), tracking.angles)
+        if torque is not None:
+            torque = TorqueDrive(_time_map(torque.t, t0, t1, k), torque.torques)
+    if "timing_shift_s" in variations:
+        shifts = variations["timing_shift_s"]
+        tracking = _shift_targets(tracking, shifts)
+        if torque is not None:
+            torque = torque.shifted(shifts)
+    if "arm_stop_time_s" in variations:
+        joints = [j for j in body.joint_names if j.removesuffix("_far") in ARM_JOINTS]
+        if baseline.free_leg is not None:
+            joints += ["hip" + baseline.free_leg, "knee" + baseline.free_leg]
+        torque, tracking = _stop_after(torque, tracking, joints, baseline.t_start + variations["arm_stop_time_s"])
+    return Setup(body, state, torque, tracking, setup.ground)

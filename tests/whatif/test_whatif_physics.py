@@ -1,0 +1,157 @@
+"""What-if physics: the baseline reproduces a jump made by the simulator itself (known truth), and
+each variation moves the jump the way mechanics says it must.
+
+The "film" is a template take-off simulated once; its result, in the contract's shape (the shape of
+an analysis), is what the baseline is built from, exactly as from a filmed jump's analysis.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from sim.body import build_body
+from sim.simulation import joint_angles
+from sim.whatif.apply import varied_setup
+from sim.whatif.baseline import (ANGLE_TOLERANCE_DEG, COM_TOLERANCE_M, BaselineError, from_analysis,
+                                 from_template, reproduction, template_setup)
+from sim.whatif.engine import simulate, simulate_many
+from sim.whatif.variations import validate_variations
+
+DURATION = 1.2
+RATE = 500.0
+
+
+@pytest.fixture(scope="module")
+def body():
+    return build_body("hominoid6", mass_kg=62.0, height_m=1.70, sex="female")
+
+
+@pytest.fixture(scope="module", params=["long_jump", "skating_jump"])
+def case(request, body):
+    baseline, film = from_template(body, request.param, duration_s=DURATION, output_hz=RATE)
+    run = simulate(baseline.setup, duration_s=DURATION, output_hz=RATE)
+    return request.param, baseline, film, run
+
+
+def vary(body, baseline, **variations):
+    v = validate_variations(variations, model=body.model, duration_s=DURATION,
+                            joints=body.joint_names, segments=body.segment_names)
+    return simulate(varied_setup(baseline, v), duration_s=DURATION, output_hz=RATE)
+
+
+def test_template_is_a_jump(case):
+    name, _, film, _ = case
+    m = film.metrics
+    assert m["flight_time_s"] > 0.2 and m["takeoff_velocity_y_m_s"] > 1.0
+    assert m["takeoff_velocity_x_m_s"] > (6.0 if name == "long_jump" else 3.0)
+
+
+def test_baseline_reproduces_the_simulated_jump_through_takeoff_and_flight(case):
+    _, baseline, film, run = case
+    rep = reproduction(baseline, run)
+    assert rep["interval_s"][1] >= film.metrics["landing_time_s"] - 0.01   # take-off and flight compared
+    assert rep["com_max_error_m"] < COM_TOLERANCE_M
+    assert rep["worst_joint_angle_rms_deg"] < ANGLE_TOLERANCE_DEG
+    assert rep["within_tolerance"]
+    # the take-off of the reproduction is the film's (the landing instant is left out: a rigid
+    # foot's first touch may bounce, which moves the flight's end by a debounce interval)
+    for k in ("takeoff_velocity_x_m_s", "takeoff_velocity_y_m_s", "jump_height_m"):
+        assert run.metrics[k] == pytest.approx(film.metrics[k], rel=0.02)
+
+
+def test_neutral_variations_give_the_baseline_bit_for_bit(case, body):
+    _, baseline, _, run = case
+    neutral = vary(body, baseline, approach_speed_scale=1.0, thrust_scale={"knee": 1.0},
+                   takeoff_posture_deg={"trunk": 0.0}, timing_shift_s={"hip": 0.0}, takeoff_duration_scale=1)
+    for a, b in ((neutral.positions, run.positions), (neutral.angles, run.angles),
+                 (neutral.joint_forces, run.joint_forces), (neutral.joint_moments, run.joint_moments)):
+        assert np.array_equal(a, b)
+
+
+def test_more_approach_speed_jumps_further(case, body):
+    _, baseline, _, run = case
+    d = [vary(body, baseline, approach_speed_scale=k).metrics["horizontal_distance_m"] for k in (0.9, 1.1)]
+    assert d[0] < run.metrics["horizontal_distance_m"] < d[1]
+
+
+def test_more_knee_extensor_thrust_gives_more_vertical_takeoff_velocity(case, body):
+    _, baseline, _, run = case
+    vy = [vary(body, baseline, thrust_scale={"knee": k}).metrics["takeoff_velocity_y_m_s"] for k in (0.9, 1.1)]
+    assert vy[0] < run.metrics["takeoff_velocity_y_m_s"] < vy[1]
+
+
+def test_posture_offsets_turn_the_body_about_the_support_foot(body):
+    baseline, _ = from_template(body, "skating_jump", duration_s=DURATION, output_hz=RATE)
+    base = baseline.setup.state
+    v = validate_variations({"takeoff_posture_deg": {"knee": 10.0, "trunk": -5.0}}, model=body.model,
+                            duration_s=DURATION, joints=body.joint_names, segments=body.segment_names)
+    setup = varied_setup(baseline, v)
+    s = setup.state
+    dphi = np.degrees(joint_angles(body, s.angles) - joint_angles(body, base.angles))
+    j = body.joint_names
+    assert dphi[j.index("knee")] == pytest.approx(10.0)
+    assert dphi[j.index("hip")] == pytest.approx(5.0)        # trunk back 5° about the hip
+    assert np.allclose(dphi[[j.index("ankle"), j.index("shoulder"), j.index("elbow")]], 0.0, atol=1e-12)
+    i = body.index("foot")
+    assert s.angles[i] == base.angles[i] and np.allclose(s.positions[i], base.positions[i], atol=1e-12)
+    assert np.allclose(s.com_velocity(body), base.com_velocity(body), atol=1e-12)
+    knee = j.index("knee")
+    assert np.allclose(setup.tracking.angles["knee"] - baseline.setup.tracking.angles["knee"], math.radians(10))
+    assert knee >= 0
+
+
+def test_timing_shift_duration_scale_and_arm_stop_move_the_drive(body):
+    baseline, _ = from_template(body, "skating_jump", duration_s=DURATION, output_hz=RATE)
+    base = baseline.setup
+    shift = varied_setup(baseline, {"timing_shift_s": {"knee": 0.02}})
+    t = np.linspace(0.0, 0.3, 61)
+    tq = lambda d, j, tt: np.interp(tt, d.t, d.torques[j], left=0.0, right=0.0)
+    assert np.allclose(tq(shift.torque, "knee", t + 0.02), tq(base.torque, "knee", t))
+    assert np.allclose(tq(shift.torque, "hip", t), tq(base.torque, "hip", t))
+    t0, t1 = baseline.takeoff_s
+    slow = varied_setup(baseline, {"takeoff_duration_scale": 1.5})
+    mid = t0 + 0.5 * (t1 - t0)
+    assert tq(slow.torque, "knee", t0 + 1.5 * (mid - t0)) == pytest.approx(tq(base.torque, "knee", mid))
+    stop = varied_setup(baseline, {"arm_stop_time_s": 0.05})
+    after = np.linspace(0.06, 0.5, 20)
+    held = np.interp(after, stop.tracking.t, stop.tracking.angles["shoulder"])
+    assert np.ptp(held) == 0.0 and tq(stop.torque, "shoulder", after).max() == 0.0
+    assert np.array_equal(np.interp(after, stop.tracking.t, stop.tracking.angles["knee"]),
+                          np.interp(after, base.tracking.t, base.tracking.angles["knee"]))
+
+
+def test_free_leg_angle_on_the_two_legged_body():
+    body12 = build_body("segments12", mass_kg=70.0, height_m=1.80, sex="male")
+    baseline, _ = from_template(body12, "long_jump", duration_s=0.3, output_hz=RATE)
+    assert (baseline.stance, baseline.free_leg) == ("", "_far")
+    setup = varied_setup(baseline, {"free_leg_angle_deg": 15.0})
+    j = body12.joint_names
+    dphi = np.degrees(joint_angles(body12, setup.state.angles) - joint_angles(body12, baseline.setup.state.angles))
+    assert dphi[j.index("hip_far")] == pytest.approx(15.0)
+    assert np.allclose(np.delete(dphi, j.index("hip_far")), 0.0, atol=1e-12)
+    one_leg = build_body("hominoid6", mass_kg=70.0, height_m=1.80, sex="male")
+    b6, _ = from_template(one_leg, "long_jump", duration_s=0.3, output_hz=RATE)
+    with pytest.raises(ValueError, match="two legs"):
+        varied_setup(b6, {"free_leg_angle_deg": 15.0})
+
+
+def test_batch_equals_single_runs(case, body):
+    _, baseline, _, _ = case
+    variants = [{"approach_speed_scale": 1.1}, {"thrust_scale": {"knee": 1.2}}, {}]
+    setups = [varied_setup(baseline, v) for v in variants]
+    batch = simulate_many(setups, duration_s=0.3, output_hz=100.0, workers=2)
+    for s, b in zip(setups, batch):
+        alone = simulate(s, duration_s=0.3, output_hz=100.0)
+        assert np.array_equal(alone.positions, b.positions) and alone.metrics == b.metrics
+
+
+def test_bad_baselines_are_named(body):
+    setup, _ = template_setup(body, "long_jump")
+    film = simulate(setup, duration_s=0.3, output_hz=RATE).to_contract()
+    with pytest.raises(BaselineError, match="outside the analysed record"):
+        from_analysis(body, film, t_start=5.0)
+    other = build_body("segments12", mass_kg=70.0, height_m=1.80, sex="male")
+    with pytest.raises(BaselineError, match="analyse the jump with model segments12"):
+        from_analysis(other, film)
+    with pytest.raises(BaselineError, match="unknown template"):
+        template_setup(body, "triple_jump")
