@@ -149,7 +149,8 @@ def calibration_from_spec(spec: dict, image_height: int) -> Calibration:
         m = _points(spec["plane_points_m"], 4, "plane_points_m")
         for name, pts, tol in (("plane_points_px", px, 1.0), ("plane_points_m", m, 1e-3)):
             for i, j, k in combinations(range(4), 3):
-                area2 = abs(np.cross(pts[j] - pts[i], pts[k] - pts[i]))
+                u, v = pts[j] - pts[i], pts[k] - pts[i]
+                area2 = abs(u[0] * v[1] - u[1] * v[0])
                 longest = max(np.linalg.norm(pts[j] - pts[i]), np.linalg.norm(pts[k] - pts[i]),
                               np.linalg.norm(pts[k] - pts[j]))
                 if area2 <= tol * max(longest, tol):

@@ -226,7 +226,10 @@ class Tracker:
         return out
 
     def _gate(self, state: _State) -> float:
-        return self.settings.gate_px + self.settings.gate_growth_px * state.missed
+        """Largest accepted distance from the prediction (px); as wide as the seed search while the
+        marker's velocity is still unknown (one sample)."""
+        gate = self.settings.gate_px + self.settings.gate_growth_px * state.missed
+        return gate if len(state.samples) > 1 else max(gate, self.settings.seed_radius_px)
 
     def _match(self, frame, tracked, out: FrameResult) -> None:
         """Assign blobs found near the predictions of the ``tracked`` markers of one colour."""

@@ -1,0 +1,101 @@
+"""Detection, decoding and gap filling, piece by piece."""
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from tests.vision.render import _disc_coverage
+from worker.vision.decode import FrameReader, frame_times, iter_frames_backwards, probe, variable_rate_warning
+from worker.vision.detect import HsvRange, find_blobs
+from worker.vision.errors import ExtractionRequestError
+from worker.vision.gaps import fill_gaps
+
+RED = HsvRange((172, 100, 100), (8, 255, 255))
+
+
+def _disc_image(cx: float, cy: float, r: float = 5.0, bgr=(30, 30, 220)) -> np.ndarray:
+    img = np.full((80, 100, 3), 110, np.float32)
+    a = _disc_coverage(cx, cy, r, 0, 0, 100)[:80, :, None]
+    return np.clip(img * (1 - a) + np.array(bgr, np.float32) * a + 0.5, 0, 255).astype(np.uint8)
+
+
+@pytest.mark.parametrize("cx,cy", [(40.0, 30.0), (40.25, 30.5), (51.73, 40.41)])
+def test_centre_follows_opencv_pixel_centre_convention(cx, cy):
+    """Pixel (row i, column j) is centred at (j, i): a disc drawn at (cx, cy) is found there, not 0.5 px off."""
+    (blob,) = find_blobs(_disc_image(cx, cy), RED, (0, 0, 100, 80))
+    assert blob.x == pytest.approx(cx, abs=0.02) and blob.y == pytest.approx(cy, abs=0.02)
+    assert blob.area == pytest.approx(np.pi * 25, rel=0.05)
+
+
+def test_red_hue_range_wraps_through_zero():
+    hsv = np.uint8([[[175, 200, 200], [3, 200, 200], [90, 200, 200], [10, 200, 200]]])
+    assert RED.wraps and list(RED.mask(hsv)[0]) == [255, 255, 0, 0]
+    green = HsvRange((45, 100, 100), (75, 255, 255))
+    assert not green.wraps and list(green.mask(hsv)[0]) == [0, 0, 0, 0]
+
+
+def test_blobs_of_the_wrong_shape_or_cut_by_the_image_edge_are_flagged_or_dropped():
+    img = np.full((80, 100, 3), 110, np.uint8)
+    cv2.rectangle(img, (10, 38), (90, 41), (30, 30, 220), -1)         # a long red streak: not a marker
+    assert find_blobs(img, RED, (0, 0, 100, 80)) == []
+    edge = _disc_image(2.0, 30.0)                                       # half outside the image
+    (blob,) = find_blobs(edge, RED, (0, 0, 100, 80))
+    assert blob.at_image_edge
+
+
+@pytest.mark.parametrize("low,high", [((180, 0, 0), (10, 255, 255)), ((10, 0, 0), (20, 256, 255)),
+                                      ((10, 200, 0), (20, 100, 255)), ((10, -1, 0), (20, 255, 255))])
+def test_hsv_out_of_range_is_a_request_error(low, high):
+    with pytest.raises(ExtractionRequestError) as err:
+        HsvRange.checked(low, high, "markers.hip")
+    assert err.value.field.startswith("markers.hip") and err.value.code == "hsv_out_of_range"
+
+
+def _numbered_clip(path, frames=30) -> None:
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (64, 48))
+    for i in range(frames):
+        writer.write(np.full((48, 64, 3), 8 * i, np.uint8))
+    writer.release()
+
+
+def test_frames_stream_forwards_and_backwards_in_chunks(tmp_path):
+    path = tmp_path / "numbered.avi"
+    _numbered_clip(path)
+    assert probe(str(path)).frames == 30
+    forward = [(i, round(f.mean() / 8)) for i, f in FrameReader(str(path), start=5, prefetch=3)]
+    assert forward == [(i, i) for i in range(5, 30)]
+    backward = [(i, round(f.mean() / 8)) for i, f in iter_frames_backwards(str(path), 20, 0, chunk=7)]
+    assert backward == [(i, i) for i in range(19, -1, -1)]
+    # Breaking off early stops the decoder thread cleanly.
+    reader = iter(FrameReader(str(path), prefetch=2))
+    next(reader)
+    reader.close()
+
+
+def test_frame_times_and_variable_rate_warning():
+    assert np.allclose(frame_times(4, 500.0), [0, 0.002, 0.004, 0.006])
+    assert variable_rate_warning([0, 33.3, 66.7, 100.0, 133.3]) is None
+    assert "variable frame rate" in variable_rate_warning([0, 33.3, 40.0, 100.0, 133.3])
+
+
+def test_short_gaps_are_filled_by_spline_and_flagged_long_ones_stay_null():
+    t = np.arange(60, dtype=float)
+    truth = np.stack([0.002 * t ** 3 - 0.1 * t ** 2 + 3 * t + 100, 0.5 * t + 200], axis=1)
+    xy = np.repeat(truth[:, None, :], 2, axis=1)
+    q = np.ones((60, 2))
+    xy[20:28, 0] = np.nan              # 8 frames: filled
+    xy[30:45, 1] = np.nan              # 15 frames: too long
+    xy[:3, 1] = np.nan                 # at the start: never extrapolated
+    filled, quality, interp = fill_gaps(xy, q, max_gap=10)
+    assert np.allclose(filled[20:28, 0], truth[20:28], atol=1e-6)    # a spline reproduces a cubic exactly
+    assert interp[20:28, 0].all() and interp[:, 0].sum() == 8
+    assert np.isnan(filled[30:45, 1]).all() and np.isnan(filled[:3, 1]).all() and not interp[:, 1].any()
+    assert np.all(quality[20:28, 0] == 0.5)
+
+
+def test_gap_whose_fill_leaves_the_image_stays_null():
+    x = np.concatenate([np.arange(780, 800, 2.0), np.full(5, np.nan), np.arange(798, 770, -2.0)])
+    xy = np.stack([x, np.full_like(x, 100.0)], axis=1)[:, None, :]
+    filled, _, interp = fill_gaps(xy, np.ones(xy.shape[:2]), 10, bounds=(800, 600))
+    assert np.isnan(filled[10:15, 0, 0]).all() and not interp.any()
