@@ -25,11 +25,12 @@ import numpy as np
 from .body3d import Body3D, build_skater
 from .integrate import GRAVITY_M_S2, integrate, skater_model
 from .result import Skater3DResult, jump_metrics, named_points, whole_body
-from .templates import JUMP_TYPES, ROTATION_RANGE, VARIATIONS, defaults, takeoff, validate_jump
+from .templates import (JUMP_TYPES, ROTATION_RANGE, VARIATIONS, baseline_angular_momentum, defaults, takeoff,
+                        validate_jump)
 from .templates import validate_variations as _validate_variations
 
-__all__ = ["JUMP_TYPES", "ROTATION_RANGE", "VARIATIONS", "Skater3DResult", "build_skater", "skater_jump",
-           "skater_jump_batch", "validate_variations", "variation_defaults"]
+__all__ = ["JUMP_TYPES", "ROTATION_RANGE", "VARIATIONS", "Skater3DResult", "build_skater", "simulate_jump",
+           "skater_jump", "skater_jump_batch", "validate_variations", "variation_defaults"]
 
 #: The longest flight simulated when no duration is given (s).
 MAX_DURATION_S = 3.0
@@ -53,10 +54,14 @@ def variation_defaults(jump_type: str, rotations: float | None = None) -> dict[s
 def simulate_jump(body: Body3D, jump_type: str, rotations: float | None = None,
                   variations: Mapping[str, Any] | None = None, *, duration_s: float | None = None,
                   output_hz: float = 100.0, progress: Callable[[float], None] | None = None,
-                  scheme: str = "corrected") -> Skater3DResult:
-    """:func:`skater_jump` for a body already built (e.g. one of several variants of one athlete)."""
+                  scheme: str = "corrected", baseline_L: float | None = None) -> Skater3DResult:
+    """:func:`skater_jump` for a body already built (e.g. one of several variants of one athlete).
+
+    scheme: the joints' increment scheme, "corrected" (default) or the skating paper's "paper".
+    baseline_L: the baseline's take-off angular momentum, when already planned (batches).
+    """
     rotations = validate_jump(jump_type, rotations)
-    to = takeoff(body, jump_type, rotations, variations)
+    to = takeoff(body, jump_type, rotations, variations, baseline_L)
     model = skater_model(body, to.q_open, to.q_tight)
     if duration_s is not None and not (0 < duration_s <= MAX_DURATION_S):
         raise ValueError(f"duration_s must be within 0 to {MAX_DURATION_S:g} s, got {duration_s}")
@@ -120,8 +125,11 @@ def skater_jump_batch(mass_kg: float, height_m: float, sex: str, jump_type: str,
     if not workers >= 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
 
+    baseline_L = baseline_angular_momentum(body, jump_type, rotations)
+
     def one(v):
-        return simulate_jump(body, jump_type, rotations, v, duration_s=duration_s, output_hz=output_hz)
+        return simulate_jump(body, jump_type, rotations, v, duration_s=duration_s, output_hz=output_hz,
+                             baseline_L=baseline_L)
 
     out: list[Skater3DResult] = []
     with ThreadPoolExecutor(max_workers=workers) as pool:

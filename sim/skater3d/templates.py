@@ -225,23 +225,36 @@ class Takeoff:
     heading_rad: float
 
 
+def baseline_angular_momentum(body: Body3D, jump_type: str, rotations: float) -> float:
+    """The planned take-off angular momentum (kg m²/s) of the baseline jump (no variations).
+
+    Variations do not change it except through ``takeoff_angular_momentum_scale``: the skater takes
+    off as in the baseline, and a different posture or timing in the air changes the turns.
+    """
+    q_open, q_tight = postures(body)
+    nominal = defaults(jump_type, rotations)
+    return planned_angular_momentum(body, q_open, q_tight, arm_schedule_array(nominal), rotations,
+                                    flight_time_s(rotations))
+
+
 def takeoff(body: Body3D, jump_type: str, rotations: float | None,
-            variations: Mapping[str, Any] | None = None) -> Takeoff:
+            variations: Mapping[str, Any] | None = None, baseline_L: float | None = None) -> Takeoff:
     """The take-off state of a jump: posture arms out, blades on the ice, whole-body spin.
 
     The body is posed in the arms-out air position, facing the direction of travel (+x) for a
     forward take-off and against it otherwise, its lowest blade on the ice (y = 0) and its CoM above
     the origin.  It moves with the CoM velocity (v_x, v_y, 0) and rotates rigidly with ω = I⁻¹ L,
     L = (0, L_y, 0) vertical, so that every segment has v = V + ω × (p - P) and L_i = I_i ω.
+    L_y is the baseline's planned value (``baseline_L`` if given, else
+    :func:`baseline_angular_momentum`) × ``takeoff_angular_momentum_scale``.
     """
     rotations = validate_jump(jump_type, rotations)
     v = validate_variations(jump_type, rotations, variations)
     q_open, q_tight = postures(body, v["free_leg_angle_deg"])
     sched = arm_schedule_array(v)
-    nominal = defaults(jump_type, rotations)
-    base_sched = arm_schedule_array(nominal)
-    L_plan = planned_angular_momentum(body, q_open, q_tight, base_sched, rotations, flight_time_s(rotations))
-    L_y = L_plan * v["takeoff_angular_momentum_scale"]
+    if baseline_L is None:
+        baseline_L = baseline_angular_momentum(body, jump_type, rotations)
+    L_y = baseline_L * v["takeoff_angular_momentum_scale"]
     heading = 0.0 if jump_type in FORWARD_TAKEOFF else math.pi
     root = Rotation.from_rotvec([0.0, heading, 0.0])
     q, p = pose(body, q_open, root, np.zeros(3))

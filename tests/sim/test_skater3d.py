@@ -303,6 +303,13 @@ def test_a_tighter_pull_in_gives_more_revolutions():
     assert peaks[0] < peaks[1] < peaks[2]
 
 
+def test_a_free_leg_held_out_slows_the_spin_at_the_same_takeoff():
+    base, leg = _revs("flip", 3), _revs("flip", 3, free_leg_angle_deg=40.0)
+    assert leg["takeoff_angular_momentum_kg_m2_s"] == pytest.approx(base["takeoff_angular_momentum_kg_m2_s"], rel=1e-12)
+    assert leg["min_spin_inertia_kg_m2"] > base["min_spin_inertia_kg_m2"]
+    assert leg["revolutions"] < base["revolutions"] - 0.05
+
+
 def test_higher_takeoff_gives_longer_flight_and_more_revolutions():
     lo, hi = (_revs("flip", 2, takeoff_vertical_velocity_m_s=v) for v in (2.5, 3.0))
     assert hi["flight_time_s"] > lo["flight_time_s"] and hi["revolutions"] > lo["revolutions"]
