@@ -99,3 +99,31 @@ def aligned_curves(result: Mapping[str, Any], joints: Mapping[str, tuple[str, st
 
     return {"takeoff_time_s": t0, "t": listed(t - t0), "com_x": listed(x - x0), "com_y": listed(y),
             "joint_angles_deg": {j: listed(np.degrees(a)) for j, a in joint_angles(result, joints).items()}}
+
+
+#: A variant whose peak force at a joint exceeds the baseline's by more than this fraction is
+#: flagged (the skating paper's question of stress and injury).
+LOAD_FLAG_INCREASE = 0.20
+
+
+def joint_load_peaks(metrics: Mapping[str, Any], baseline_metrics: Mapping[str, Any],
+                     threshold: float = LOAD_FLAG_INCREASE) -> dict[str, Any]:
+    """Peak joint forces (body weights) of a variant against its baseline.
+
+    Returns ``{"peak_bw", "baseline_peak_bw", "ratio", "flagged", "threshold"}``: ``ratio`` is the
+    variant's peak over the baseline's per joint, ``flagged`` the joints whose ratio exceeds
+    1 + ``threshold``.
+    """
+    peak = dict(metrics.get("peak_joint_force_bw") or {})
+    base = dict(baseline_metrics.get("peak_joint_force_bw") or {})
+    ratio = {j: (peak[j] / base[j] if isinstance(peak.get(j), (int, float)) and base.get(j) else None)
+             for j in base}
+    return {"peak_bw": peak, "baseline_peak_bw": base, "ratio": ratio,
+            "flagged": [j for j, r in ratio.items() if r is not None and r > 1.0 + threshold],
+            "threshold": threshold}
+
+
+def max_load_ratio(metrics: Mapping[str, Any], baseline_metrics: Mapping[str, Any]) -> float:
+    """The largest ratio of a joint's peak force to the baseline's (inf where a peak is missing)."""
+    ratios = joint_load_peaks(metrics, baseline_metrics)["ratio"].values()
+    return max((math.inf if r is None else r) for r in ratios) if ratios else 1.0

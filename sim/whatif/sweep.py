@@ -10,6 +10,9 @@ import itertools
 import math
 from typing import Any, Mapping, Sequence
 
+from .apply import varied_setup
+from .baseline import Baseline
+from .engine import simulate_many
 from .variations import BOUNDS, VariationError, validate_variations
 
 #: The most variants one request may ask for.
@@ -123,3 +126,15 @@ def best_rows(rows: Sequence[Mapping[str, Any]], objectives: Sequence[str] = OBJ
             v, i = max(scored, key=lambda s: (s[0], -s[1]))
             best[obj] = {"index": i, "value": float(v), "variations": rows[i]["variations"]}
     return best
+
+
+def variant_metrics(baseline: Baseline, variants: Sequence[Mapping[str, Any]], *, duration_s: float, output_hz: float,
+                    workers: int | None = None, progress=None, cancel=None) -> list[dict[str, Any]]:
+    """The metrics of each validated variant of ``baseline``, run as one batch.
+
+    A variant whose simulation explodes gets ``{"error": message}`` instead of metrics.
+    """
+    setups = [varied_setup(baseline, v) for v in variants]
+    results = simulate_many(setups, duration_s=duration_s, output_hz=output_hz, workers=workers,
+                            progress=progress, cancel=cancel)
+    return [{"error": str(r)} if isinstance(r, Exception) else r.metrics for r in results]

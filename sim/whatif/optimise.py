@@ -1,0 +1,99 @@
+"""Optimisation: the variation that maximises an objective, within bounds, under a joint-load limit.
+
+The search is scipy's COBYLA (derivative-free, bounds and inequality constraints): simulated jumps
+are not smooth in their parameters (contact starts and ends), so no gradients are assumed.  The
+parameters are scaled to [0, 1] over their bounds; the constraint is that no joint's peak force
+exceeds the baseline's by more than ``max_joint_load_increase``.  Every simulation the search asks
+for is kept, in order, as the path; the optimum is the best feasible one (the baseline itself when
+no variant beats it).
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Callable, Mapping
+
+import numpy as np
+from scipy.optimize import minimize
+
+from .apply import varied_setup
+from .baseline import Baseline
+from .compare import max_load_ratio
+from .engine import simulate
+from .sweep import merged
+from .variations import BOUNDS, validate_variations
+
+
+def _variations_at(paths: list[str], x: np.ndarray) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for p, v in zip(paths, x):
+        name, _, key = p.partition(".")
+        out = merged(out, {name: {key: float(v)}} if key else {name: float(v)})
+    return out
+
+
+def optimise(baseline: Baseline, *, objective: str, parameters: Mapping[str, tuple[float, float]],
+             base_variations: Mapping[str, Any] | None = None, max_joint_load_increase: float = 0.2,
+             max_evaluations: int = 60, duration_s: float, output_hz: float,
+             progress: Callable[[float], None] | None = None) -> dict[str, Any]:
+    """Maximise the metric ``objective`` over ``parameters`` (``{"<variation>[.<joint>]": (low, high)}``).
+
+    Returns ``{"objective", "optimum": {"variations", "value", "metrics", "max_load_ratio"},
+    "baseline_value", "path": [{"variations", "value", "max_load_ratio", "feasible"}], "evaluations",
+    "max_joint_load_increase"}``.
+    """
+    body = baseline.body
+    paths = list(parameters)
+    low = np.array([parameters[p][0] for p in paths], float)
+    high = np.array([parameters[p][1] for p in paths], float)
+    base = dict(base_variations or {})
+    cache: dict[tuple, dict[str, Any]] = {}
+    path: list[dict[str, Any]] = []
+    baseline_metrics = simulate(varied_setup(baseline, validate_variations(
+        base, model=body.model, duration_s=duration_s, joints=body.joint_names, segments=body.segment_names)),
+        duration_s=duration_s, output_hz=output_hz).metrics
+    limit = 1.0 + max_joint_load_increase
+
+    def evaluate(u: np.ndarray) -> dict[str, Any]:
+        x = low + np.clip(u, 0.0, 1.0) * (high - low)
+        key = tuple(np.round(x, 12))
+        if key not in cache:
+            requested = _variations_at(paths, x)
+            valid = validate_variations(merged(base, requested), model=body.model, duration_s=duration_s,
+                                        joints=body.joint_names, segments=body.segment_names)
+            try:
+                metrics = simulate(varied_setup(baseline, valid), duration_s=duration_s, output_hz=output_hz).metrics
+                value = metrics.get(objective)
+                ratio = float(max_load_ratio(metrics, baseline_metrics))
+            except Exception as e:  # an exploding variant is a point the search must avoid
+                metrics, value, ratio = {"error": str(e)}, None, math.inf
+            entry = {"variations": requested, "value": value, "max_load_ratio": ratio,
+                     "feasible": bool(value is not None and ratio <= limit), "metrics": metrics}
+            cache[key] = entry
+            path.append(entry)
+            if progress is not None:
+                progress(min(1.0, len(path) / max_evaluations))
+        return cache[key]
+
+    def fun(u):
+        v = evaluate(u)["value"]
+        return 1e6 if v is None else -float(v)
+
+    def load_margin(u):
+        r = evaluate(u)["max_load_ratio"]
+        return -1e6 if not math.isfinite(r) else limit - r
+
+    neutral = np.array([BOUNDS[p.partition(".")[0]].neutral for p in paths], float)
+    u0 = np.clip((neutral - low) / (high - low), 0.0, 1.0)
+    minimize(fun, u0, method="COBYLA", bounds=[(0.0, 1.0)] * len(paths),
+             constraints=[{"type": "ineq", "fun": load_margin}],
+             options={"maxiter": max_evaluations, "rhobeg": 0.25})
+    feasible = [e for e in path if e["feasible"]]
+    base_value = baseline_metrics.get(objective)
+    best = max(feasible, key=lambda e: e["value"], default=None)
+    if best is None or (base_value is not None and best["value"] <= base_value):
+        best = {"variations": {}, "value": base_value, "max_load_ratio": 1.0, "feasible": True,
+                "metrics": baseline_metrics}
+    return {"objective": objective, "max_joint_load_increase": max_joint_load_increase,
+            "optimum": {k: best[k] for k in ("variations", "value", "metrics", "max_load_ratio")},
+            "baseline_value": base_value, "evaluations": len(path),
+            "path": [{k: e[k] for k in ("variations", "value", "max_load_ratio", "feasible")} for e in path]}
