@@ -23,7 +23,7 @@ FRICTION_ICE = 0.01
 DESIGN_LOAD_BW = 8.0
 DESIGN_DEPTH_M = 5.0e-3
 #: Normal damping as a fraction of critical for half the body mass on one point.
-DAMPING_RATIO = 0.3
+DAMPING_RATIO = 0.1
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,7 @@ class Ground:
     """A flat floor at ``height_m`` (m) with Coulomb friction ``friction`` (μ).
 
     stiffness_n_m, damping_n_s_m: per contact point, normal and tangential alike; ``None`` derives
-    them from the body mass (one foot under 8 body weights sinks 5 mm; damping 0.3 of critical
+    them from the body mass (one foot under 8 body weights sinks 5 mm; damping 0.1 of critical
     for half the body on one point).
     """
 

@@ -10,7 +10,7 @@ proximal one; it is 0 for every joint but the ankle when standing upright (see
   outside the sampled interval (the muscle stops).
 * :class:`AngleTracking`: PD control towards target joint-angle curves,
   ``τ = kp (φ* − φ) + kd (φ̇* − φ̇)``, targets held outside their interval.  Gains default to a
-  natural frequency and damping ratio for the two segments' inertias about the joint.
+  natural frequency and damping ratio for the inertias about the joint.
 * joint range limits: stiff one-sided torsional springs (:func:`anatomical_limits`).
 """
 from __future__ import annotations
@@ -21,7 +21,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from ..body import Body, standing_angles
+from ..body import Body, pose_tails, rotation, standing_angles
 from .stiffness import G
 
 
@@ -83,8 +83,11 @@ class AngleTracking:
     """PD tracking of joint angles φ* (rad) sampled at ``t`` (s).
 
     gains: optional ``{joint: (kp N m/rad, kd N m s/rad)}``; joints without one get
-    ``kp = I (2π natural_hz)²`` and ``kd = 2 ζ √(kp I)`` with I the reduced inertia of the two
-    segments about the joint.
+    ``kp = I (2π natural_hz)²`` with I the geometric mean of the inertias of the body's two parts
+    about the joint (:func:`inertia_about_joints`: stiff enough to stand on), and
+    ``kd = 2 ζ √(kp I₂)`` with I₂ the two adjacent segments' reduced inertia about it
+    (:func:`pair_inertia_about_joints`: ζ is the damping ratio of the joint's fastest swing, as
+    in flight; the heavy side in stance is less damped, which keeps the time step long).
     """
 
     t: np.ndarray
@@ -150,7 +153,45 @@ def joint_angles(body: Body, segment_angles: np.ndarray) -> np.ndarray:
 
 
 def inertia_about_joints(body: Body) -> np.ndarray:
-    """Reduced moment of inertia (kg m²) of each joint's two segments, each about the joint."""
+    """Tracking inertia (kg m²) of each joint: the geometric mean of the moments of inertia, about
+    the joint, of the two parts of the body it separates (upright pose).
+
+    For the ankle these are the foot and all the rest: PD gains built on the geometric mean track
+    the heavy side somewhat slower and the light side faster than the nominal frequency, strong
+    enough to stand on and soft enough not to shorten the time step.
+    """
+    try:
+        angles = standing_angles(body)
+    except KeyError:  # a custom chain without a heel-and-toe foot
+        angles = np.full(len(body.segments), math.pi / 2)
+    tails = pose_tails(body, (0.0, 0.0), angles)
+    com = np.array([tails[i] + rotation(angles[i]) @ np.asarray(s.com_local)
+                    for i, s in enumerate(body.segments)])
+    children: dict[str, list[str]] = {}
+    for jt in body.joints:
+        children.setdefault(jt.parent, []).append(jt.child)
+
+    def subtree(name: str) -> list[int]:
+        out = [body.index(name)]
+        for c in children.get(name, []):
+            out += subtree(c)
+        return out
+
+    out = np.zeros(len(body.joints))
+    for j, jt in enumerate(body.joints):
+        p = body.index(jt.parent)
+        at = tails[p] + rotation(angles[p]) @ np.asarray(jt.parent_local)
+        distal = set(subtree(jt.child))
+        sides = [0.0, 0.0]
+        for i, s in enumerate(body.segments):
+            sides[i in distal] += s.inertia_kg_m2 + s.mass_kg * float(np.sum((com[i] - at) ** 2))
+        out[j] = math.sqrt(sides[0] * sides[1])
+    return out
+
+
+def pair_inertia_about_joints(body: Body) -> np.ndarray:
+    """Reduced moment of inertia (kg m²) of each joint's two segments, each about the joint: the
+    inertia of the joint's fastest rotation, which sets how much damping the time step allows."""
     out = np.zeros(len(body.joints))
     for j, jt in enumerate(body.joints):
         ip = []
@@ -204,7 +245,7 @@ def limit_arrays(body: Body, limits: Mapping[str, tuple[float, float]] | str | N
                 raise ValueError(f"joint_limits[{j!r}]: the lowest angle {lo} must be below the highest {hi}")
             ranges[j] = (float(lo), float(hi))
     kappa = LIMIT_STIFFNESS_BW_M_PER_RAD * body.mass_kg * G
-    inertia = inertia_about_joints(body)
+    inertia = pair_inertia_about_joints(body)
     for j, jt in enumerate(body.joints):
         if jt.name in ranges:
             out[j] = (*ranges[jt.name], kappa, 2 * LIMIT_DAMPING_RATIO * math.sqrt(kappa * inertia[j]))
@@ -239,6 +280,7 @@ def drive_arrays(body: Body, drives: Sequence[TorqueDrive | AngleTracking]) -> d
         target = np.zeros((ta.size, m))
         rate = np.zeros((ta.size, m))
         inertia = inertia_about_joints(body)
+        pair = pair_inertia_about_joints(body)
         seen: set[str] = set()
         for d in tracks:
             _check_joints("AngleTracking", body, d.angles)
@@ -255,7 +297,7 @@ def drive_arrays(body: Body, drives: Sequence[TorqueDrive | AngleTracking]) -> d
                     gains[i] = d.gains[j]
                 else:
                     kp = inertia[i] * (2 * math.pi * d.natural_hz) ** 2
-                    gains[i] = (kp, 2 * d.damping_ratio * math.sqrt(kp * inertia[i]))
+                    gains[i] = (kp, 2 * d.damping_ratio * math.sqrt(kp * pair[i]))
     else:
         ta, target, rate = np.zeros(0), np.zeros((0, m)), np.zeros((0, m))
     return dict(torque_t=tt, torque=tq, target_t=ta, target=target, target_rate=rate, gains=gains)

@@ -85,12 +85,12 @@ def _forces(t, dt, scheme, gravity, max_gap,
             torque_t, torque, target_t, target, target_rate, gains,
             contact_seg, contact_r, ground,
             pos, th, vel, om, spring, gap, friction,
-            force, moment, joint_force, joint_moment, contact_force):
+            force, moment, joint_force, joint_moment, contact_force, cos_th, sin_th):
     """Forces and moments on every segment at time t (eqs 1-11); updates the incremental springs.
 
     Writes the resultant force (n, 2) and moment (n,) on each segment, the force and moment the
     parent exerts on the child at each joint (m, 2), (m,), and each contact point's ground force
-    (q, 2).  Returns ``(status, index)``: ``STATUS_JOINT_GAP`` with the joint whose gap exceeds
+    (q, 2); ``cos_th``, ``sin_th`` (n,) are scratch space.  Returns ``(status, index)``: ``STATUS_JOINT_GAP`` with the joint whose gap exceeds
     ``max_gap`` or is not finite, ``STATUS_SEGMENT_STATE`` with a segment that runs away.
     """
     n = mass.shape[0]
@@ -102,6 +102,8 @@ def _forces(t, dt, scheme, gravity, max_gap,
         force[i, 0] = 0.0
         force[i, 1] = -mass[i] * gravity  # eq 1: the weight
         moment[i] = 0.0
+        cos_th[i] = math.cos(th[i])
+        sin_th[i] = math.sin(th[i])
 
     # muscle torques and tracking targets at time t: one bracket for all joints
     it, wt = _bracket(torque_t, t)
@@ -114,8 +116,8 @@ def _forces(t, dt, scheme, gravity, max_gap,
         p = joint_seg[j, 0]
         c = joint_seg[j, 1]
         # joint point of the child (eq 11) and its velocity
-        cc = math.cos(th[c])
-        sc = math.sin(th[c])
+        cc = cos_th[c]
+        sc = sin_th[c]
         rcx = cc * joint_r[j, 2] - sc * joint_r[j, 3]
         rcy = sc * joint_r[j, 2] + cc * joint_r[j, 3]
         xcx = pos[c, 0] + rcx
@@ -124,8 +126,8 @@ def _forces(t, dt, scheme, gravity, max_gap,
         ucy = vel[c, 1] + om[c] * rcx
         # joint point of the parent (eq 10), or the world anchor of a pin
         if p >= 0:
-            cp = math.cos(th[p])
-            sp = math.sin(th[p])
+            cp = cos_th[p]
+            sp = sin_th[p]
             rpx = cp * joint_r[j, 0] - sp * joint_r[j, 1]
             rpy = sp * joint_r[j, 0] + cp * joint_r[j, 1]
             xpx = pos[p, 0] + rpx
@@ -214,8 +216,8 @@ def _forces(t, dt, scheme, gravity, max_gap,
     q = contact_seg.shape[0]
     for k in range(q):
         i = contact_seg[k]
-        ci = math.cos(th[i])
-        si = math.sin(th[i])
+        ci = cos_th[i]
+        si = sin_th[i]
         rx = ci * contact_r[k, 0] - si * contact_r[k, 1]
         ry = si * contact_r[k, 0] + ci * contact_r[k, 1]
         depth = ground[0] - (pos[i, 1] + ry)
@@ -267,14 +269,22 @@ def _com_state(mass, pos, vel, out):
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
 def _record(k, t, pos, th, vel, om, joint_force, joint_moment, contact_force,
             out_t, out_pos, out_th, out_vel, out_om, out_jf, out_jm, out_cf):
+    """Copy the state and loads at time t into row k of the outputs."""
     out_t[k] = t
-    out_pos[k] = pos
-    out_th[k] = th
-    out_vel[k] = vel
-    out_om[k] = om
-    out_jf[k] = joint_force
-    out_jm[k] = joint_moment
-    out_cf[k] = contact_force
+    for i in range(pos.shape[0]):
+        out_pos[k, i, 0] = pos[i, 0]
+        out_pos[k, i, 1] = pos[i, 1]
+        out_th[k, i] = th[i]
+        out_vel[k, i, 0] = vel[i, 0]
+        out_vel[k, i, 1] = vel[i, 1]
+        out_om[k, i] = om[i]
+    for j in range(joint_force.shape[0]):
+        out_jf[k, j, 0] = joint_force[j, 0]
+        out_jf[k, j, 1] = joint_force[j, 1]
+        out_jm[k, j] = joint_moment[j]
+    for c in range(contact_force.shape[0]):
+        out_cf[k, c, 0] = contact_force[c, 0]
+        out_cf[k, c, 1] = contact_force[c, 1]
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
@@ -301,6 +311,8 @@ def _advance(step0, n_steps, every, final, t0, dt, scheme, gravity, max_gap,
     joint_force = np.zeros((m, 2))
     joint_moment = np.zeros(m)
     contact_force = np.zeros((q, 2))
+    cos_th = np.zeros(n)
+    sin_th = np.zeros(n)
     com = np.zeros(4)
     status = np.zeros(3, dtype=np.int64)
     spring_kept = spring.copy()  # the final state's loads are evaluated without advancing these
@@ -319,7 +331,8 @@ def _advance(step0, n_steps, every, final, t0, dt, scheme, gravity, max_gap,
                               torque_t, torque, target_t, target, target_rate, gains,
                               contact_seg, contact_r, ground,
                               pos, th, vel, om, spring, gap, friction,
-                              force, moment, joint_force, joint_moment, contact_force)
+                              force, moment, joint_force, joint_moment, contact_force,
+                              cos_th, sin_th)
         if code != STATUS_OK:
             status[0] = code
             status[1] = step

@@ -106,8 +106,9 @@ def _lowest_point(body: Body, tails: np.ndarray, angles: np.ndarray) -> float:
 def initial_state(body: Body, angles: Mapping[str, float] | Sequence[float] | None = None,
                   angular_velocities: Mapping[str, float] | Sequence[float] | None = None, *,
                   com_position: Sequence[float] | None = None,
-                  com_velocity: Sequence[float] = (0.0, 0.0),
+                  com_velocity: Sequence[float] | None = None,
                   root_tail: Sequence[float] | None = None,
+                  at_rest: tuple[str, str] | None = None,
                   ground_height_m: float = 0.0, clearance_m: float = 0.0,
                   time_s: float = 0.0) -> State:
     """A state with closed joints from segment angles and angular velocities.
@@ -118,7 +119,8 @@ def initial_state(body: Body, angles: Mapping[str, float] | Sequence[float] | No
     com_position: where the whole-body CoM is (m); or ``root_tail``: where the root segment's
         tail point is (m); default: the lowest body point ``clearance_m`` above ``ground_height_m``
         and the CoM at x = 0.
-    com_velocity: whole-body CoM velocity (m/s).
+    com_velocity: whole-body CoM velocity (m/s), default 0; or ``at_rest``: (segment, point) that
+        does not move (e.g. the pivot of a pinned chain).
     """
     if com_position is not None and root_tail is not None:
         raise ValueError("give com_position or root_tail, not both")
@@ -132,7 +134,18 @@ def initial_state(body: Body, angles: Mapping[str, float] | Sequence[float] | No
     elif root_tail is None:
         pos += np.array([-com[0], ground_height_m + clearance_m - _lowest_point(body, tails, theta)])
     vel = _velocities(body, theta, omega, (0.0, 0.0))
-    vel += np.asarray(com_velocity, float) - body.masses @ vel / body.masses.sum()
+    if at_rest is not None:
+        if com_velocity is not None:
+            raise ValueError("give com_velocity or at_rest, not both")
+        seg, point = at_rest
+        if seg not in body.segment_names or point not in body.segment(seg).points:
+            raise ValueError(f"at_rest: no point {point!r} on a segment {seg!r}")
+        i = body.index(seg)
+        r = rotation(theta[i]) @ (np.asarray(body.segment(seg).points[point]) - body.segments[i].com_local)
+        vel -= vel[i] + omega[i] * np.array([-r[1], r[0]])
+    else:
+        vel += np.asarray((0.0, 0.0) if com_velocity is None else com_velocity, float) \
+            - body.masses @ vel / body.masses.sum()
     for name, a in (("com_position", pos), ("com_velocity", vel)):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"{name} must be finite")

@@ -24,7 +24,7 @@ DESIGN_LOAD_BW = 8.0
 #: Gap (m) under the design load: half of the 1 mm tolerated.
 DESIGN_GAP_M = 0.5e-3
 #: Joint dashpots as a fraction of critical damping of the two segments' reduced mass.
-JOINT_DAMPING_RATIO = 0.5
+JOINT_DAMPING_RATIO = 0.1
 #: The default time step as a fraction of the stability limit.
 TIME_STEP_SAFETY = 0.8
 
