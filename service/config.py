@@ -44,9 +44,8 @@ class Settings(BaseSettings):
         "stored in data_dir/admin_key and printed once.",
     )
     max_upload_bytes: int = Field(2 * GIB, gt=0, description="Largest clip accepted by PUT .../clip (bytes).")
-    upload_chunk_bytes: int = Field(1024 * 1024, gt=0, description="Chunk size for streaming uploads (bytes).")
 
-    job_lease_s: float = Field(30.0, gt=0, description="A claimed job's lease; renewed every lease/3 by heartbeat.")
+    job_lease_s: float = Field(30.0, gt=0, description="A claimed job's lease (s); its worker renews it every min(lease/3, 1 s).")
     job_max_attempts: int = Field(3, ge=1, description="Attempts before a job ends failed.")
     job_backoff_base_s: float = Field(5.0, ge=0, description="First retry waits this long; each next one twice as long.")
     job_backoff_max_s: float = Field(600.0, ge=0, description="Longest wait between two attempts.")
