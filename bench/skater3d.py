@@ -15,7 +15,7 @@ import numpy as np
 from sim.skater3d import build_skater, skater_jump, skater_jump_batch
 from sim.skater3d import kernels as K
 from sim.skater3d import templates as T
-from sim.skater3d.integrate import GRAVITY_M_S2, integrate, skater_model
+from sim.skater3d.integrate import GRAVITY_M_S2, integrate_flight, skater_model
 
 ATHLETE = dict(mass_kg=50.0, height_m=1.60, sex="female")
 
@@ -60,7 +60,7 @@ def main() -> None:
     to = T.takeoff(body, "toe_loop", 3)
     model = skater_model(body, to.q_open, to.q_tight)
     duration = 1.0
-    wall, tr = _best(lambda: integrate(model, to.state, to.sched, duration_s=duration, stop_at_landing=False))
+    wall, tr = _best(lambda: integrate_flight(model, to.state, to.sched, duration_s=duration, stop_at_landing=False))
     steps = int(round(duration / tr.dt))
     seg_steps = steps * len(model.mass)
     print(f"kernel alone, 1 simulated s ({len(model.mass)} segments, {len(model.k)} joints, dt = {tr.dt * 1e6:.1f} µs, "

@@ -23,7 +23,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from .body3d import Body3D, build_skater
-from .integrate import GRAVITY_M_S2, integrate, skater_model
+from .integrate import GRAVITY_M_S2, integrate_flight, skater_model
 from .result import Skater3DResult, jump_metrics, named_points, whole_body
 from .templates import (JUMP_TYPES, ROTATION_RANGE, VARIATIONS, baseline_angular_momentum, defaults, takeoff,
                         validate_jump)
@@ -65,7 +65,7 @@ def simulate_jump(body: Body3D, jump_type: str, rotations: float | None = None,
     model = skater_model(body, to.q_open, to.q_tight)
     if duration_s is not None and not (0 < duration_s <= MAX_DURATION_S):
         raise ValueError(f"duration_s must be within 0 to {MAX_DURATION_S:g} s, got {duration_s}")
-    tr = integrate(model, to.state, to.sched, duration_s=duration_s or MAX_DURATION_S, output_hz=output_hz,
+    tr = integrate_flight(model, to.state, to.sched, duration_s=duration_s or MAX_DURATION_S, output_hz=output_hz,
                    scheme=scheme, progress=progress, expected_s=2.0 * to.velocity_m_s[1] / GRAVITY_M_S2)
     wb = whole_body(model, tr)
     R = wb["R"]

@@ -2,7 +2,7 @@
 
 :func:`skater_model` turns a :class:`~sim.skater3d.body3d.Body3D` and two postures (arms out and
 tightest) into the plain arrays the kernels read; :func:`stable_time_step` finds the explicit
-integrator's limit from the linearised joint network (not guessed); :func:`integrate` runs the
+integrator's limit from the linearised joint network (not guessed); :func:`integrate_flight` runs the
 kernel in chunks with a progress callback (its cancellation point) and checks every chunk for an
 exploding state.
 """
@@ -187,7 +187,7 @@ class Trajectory:
     peak_joint_force_n: np.ndarray  # (nj,)
 
 
-def integrate(model: SkaterModel, state0: State, sched: np.ndarray, *, duration_s: float,
+def integrate_flight(model: SkaterModel, state0: State, sched: np.ndarray, *, duration_s: float,
               output_hz: float = 100.0, dt: float | None = None, scheme: str = "corrected",
               stop_at_landing: bool = True, progress: Callable[[float], None] | None = None,
               expected_s: float | None = None, chunk_s: float = 0.05) -> Trajectory:
@@ -226,7 +226,7 @@ def integrate(model: SkaterModel, state0: State, sched: np.ndarray, *, duration_
     rot, omega = np.empty((n, 3, 3)), np.empty((n, 3))
     K.joint_forces(s.pos, s.vel, s.quat, s.angm, model.inertia, model.jp, model.jc, model.ap, model.ac,
                    model.k, model.b, fs, gprev, model.q_open, model.phi, model.Kb, model.Db, s0, sdot0,
-                   code, 0.0, force, torque, fjoint, rot, omega)
+                   code, 0.0, force, torque, fjoint, rot, omega, np.empty((12, 3)))
     fs[:] = 0.0  # the springs start relaxed at the posed gaps (gprev holds them)
     diag = np.zeros(K.N_DIAG)
     diag[K.D_HEADING] = K._heading(s.quat[0], model.fwd_body)

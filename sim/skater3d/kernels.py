@@ -123,7 +123,18 @@ def arm_schedule(t, sched):
 
 
 @njit(**_JIT)
-def _drift_rotation(q, Lw, inertia, dt, R):
+def _body_component(q, v, axis):
+    """Component ``axis`` of the world vector v in the body frame: (Rᵀ v)[axis]."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    if axis == 0:
+        return (1.0 - 2.0 * (y * y + z * z)) * v[0] + 2.0 * (x * y + w * z) * v[1] + 2.0 * (x * z - w * y) * v[2]
+    if axis == 1:
+        return 2.0 * (x * y - w * z) * v[0] + (1.0 - 2.0 * (x * x + z * z)) * v[1] + 2.0 * (y * z + w * x) * v[2]
+    return 2.0 * (x * z + w * y) * v[0] + 2.0 * (y * z - w * x) * v[1] + (1.0 - 2.0 * (x * x + y * y)) * v[2]
+
+
+@njit(**_JIT)
+def _drift_rotation(q, Lw, inertia, dt):
     """Torque-free rotation of one body over dt with world angular momentum Lw fixed (DLM split).
 
     Sub-steps about body axes 0, 1, 2, 1, 0 for dt/2, dt/2, dt, dt/2, dt/2; each an exact rotation
@@ -132,8 +143,7 @@ def _drift_rotation(q, Lw, inertia, dt, R):
     for k in range(5):
         axis = (0, 1, 2, 1, 0)[k]
         h = dt if k == 2 else 0.5 * dt
-        _quat_to_matrix(q, R)
-        pi = R[0, axis] * Lw[0] + R[1, axis] * Lw[1] + R[2, axis] * Lw[2]
+        pi = _body_component(q, Lw, axis)
         half = 0.5 * h * pi / inertia[axis]
         c, s = math.cos(half), math.sin(half)
         e0 = s if axis == 0 else 0.0
@@ -159,14 +169,14 @@ def _omega(R, Lw, inertia, out):
 
 @njit(**_JIT)
 def joint_forces(pos, vel, quat, angm, inertia, jp, jc, ap, ac, k, b, fs, gprev, q_open, phi,
-                 Kb, Db, s, sdot, scheme, dt_increment, force, torque, fjoint, rot, omega):
+                 Kb, Db, s, sdot, scheme, dt_increment, force, torque, fjoint, rot, omega, work):
     """Joint forces and drive couples on every segment (N, N m; world axes), eqs 3-11.
 
     Updates the spring forces ``fs`` (nj, 3) by the chosen increment scheme (``dt_increment`` is
     the step of the paper's increment, 0 for an evaluation that must not add one) and the gaps
     ``gprev``; writes the net force and moment about each CoM into ``force``/``torque`` (n, 3) and
     each joint's total force (spring + dashpot, on the parent) into ``fjoint`` (nj, 3).
-    ``rot`` (n, 3, 3) and ``omega`` (n, 3) are work arrays (filled here).
+    ``rot`` (n, 3, 3), ``omega`` (n, 3) and ``work`` (12, 3) are scratch arrays (filled here).
     """
     n = pos.shape[0]
     for i in range(n):
@@ -175,17 +185,8 @@ def joint_forces(pos, vel, quat, angm, inertia, jp, jc, ap, ac, k, b, fs, gprev,
         for r in range(3):
             force[i, r] = 0.0
             torque[i, r] = 0.0
-    ra = np.empty(3)
-    rb = np.empty(3)
-    U = np.empty(3)
-    F = np.empty(3)
-    la = np.empty(3)
-    lb = np.empty(3)
-    e = np.empty(3)
-    w = np.empty(3)
-    tb = np.empty(3)
-    Rd = np.empty((3, 3))
-    qd = np.empty(4)
+    ra, rb, U, F, la, lb, e, w, tb = work[0], work[1], work[2], work[3], work[4], work[5], work[6], work[7], work[8]
+    Rd = work[9:12]
     for j in range(jp.shape[0]):
         ia, ib = jp[j], jc[j]
         for r in range(3):
@@ -221,12 +222,12 @@ def joint_forces(pos, vel, quat, angm, inertia, jp, jc, ap, ac, k, b, fs, gprev,
         x0, x1, x2, x3 = _quat_exp(s * phi[j, 0], s * phi[j, 1], s * phi[j, 2])
         o0, o1, o2, o3 = _quat_mul(q_open[j, 0], q_open[j, 1], q_open[j, 2], q_open[j, 3], x0, x1, x2, x3)
         qa = quat[ia]
-        qd[0], qd[1], qd[2], qd[3] = _quat_mul(qa[0], qa[1], qa[2], qa[3], o0, o1, o2, o3)
+        p0, p1, p2, p3 = _quat_mul(qa[0], qa[1], qa[2], qa[3], o0, o1, o2, o3)
         qb = quat[ib]
         # q_err = q_b ⊗ conj(q_des): the rotation (world) from the desired to the actual child
-        d0, d1, d2, d3 = _quat_mul(qb[0], qb[1], qb[2], qb[3], qd[0], -qd[1], -qd[2], -qd[3])
+        d0, d1, d2, d3 = _quat_mul(qb[0], qb[1], qb[2], qb[3], p0, -p1, -p2, -p3)
         e[0], e[1], e[2] = _quat_log(d0, d1, d2, d3)
-        _quat_to_matrix(qd, Rd)
+        _quat_to_matrix((p0, p1, p2, p3), Rd)
         for r in range(3):
             w[r] = (ob[r] - oa[r]) - sdot * (Rd[r, 0] * phi[j, 0] + Rd[r, 1] * phi[j, 1] + Rd[r, 2] * phi[j, 2])
         Rb = rot[ib]
@@ -253,36 +254,38 @@ def _heading(q, fwd):
 
 @njit(**_JIT)
 def _whole_body_spin(mass, inertia, pos, vel, rot, angm):
-    """Whole-body angular velocity about the vertical, (I_tot⁻¹ L_cm)_y (rad/s)."""
+    """Whole-body angular velocity about the vertical, (I_tot⁻¹ L_cm)_y (rad/s); NaN if singular."""
     n = pos.shape[0]
-    mt = 0.0
-    c = np.zeros(3)
-    vc = np.zeros(3)
+    mt = c0 = c1 = c2 = v0 = v1 = v2 = 0.0
     for i in range(n):
         mt += mass[i]
-        for r in range(3):
-            c[r] += mass[i] * pos[i, r]
-            vc[r] += mass[i] * vel[i, r]
-    for r in range(3):
-        c[r] /= mt
-        vc[r] /= mt
-    I = np.zeros((3, 3))
-    L = np.zeros(3)
+        c0 += mass[i] * pos[i, 0]
+        c1 += mass[i] * pos[i, 1]
+        c2 += mass[i] * pos[i, 2]
+        v0 += mass[i] * vel[i, 0]
+        v1 += mass[i] * vel[i, 1]
+        v2 += mass[i] * vel[i, 2]
+    c0, c1, c2, v0, v1, v2 = c0 / mt, c1 / mt, c2 / mt, v0 / mt, v1 / mt, v2 / mt
+    a00 = a01 = a02 = a11 = a12 = a22 = L0 = L1 = L2 = 0.0
     for i in range(n):
-        d0, d1, d2 = pos[i, 0] - c[0], pos[i, 1] - c[1], pos[i, 2] - c[2]
-        u0, u1, u2 = vel[i, 0] - vc[0], vel[i, 1] - vc[1], vel[i, 2] - vc[2]
-        L[0] += angm[i, 0] + mass[i] * (d1 * u2 - d2 * u1)
-        L[1] += angm[i, 1] + mass[i] * (d2 * u0 - d0 * u2)
-        L[2] += angm[i, 2] + mass[i] * (d0 * u1 - d1 * u0)
-        dd = d0 * d0 + d1 * d1 + d2 * d2
-        d = (d0, d1, d2)
-        for r in range(3):
-            for s in range(3):
-                acc = 0.0
-                for a in range(3):
-                    acc += rot[i, r, a] * inertia[i, a] * rot[i, s, a]
-                I[r, s] += acc + mass[i] * ((dd if r == s else 0.0) - d[r] * d[s])
-    return np.linalg.solve(I, L)[1]
+        d0, d1, d2 = pos[i, 0] - c0, pos[i, 1] - c1, pos[i, 2] - c2
+        u0, u1, u2 = vel[i, 0] - v0, vel[i, 1] - v1, vel[i, 2] - v2
+        m = mass[i]
+        L0 += angm[i, 0] + m * (d1 * u2 - d2 * u1)
+        L1 += angm[i, 1] + m * (d2 * u0 - d0 * u2)
+        L2 += angm[i, 2] + m * (d0 * u1 - d1 * u0)
+        R = rot[i]
+        J = inertia[i]
+        a00 += J[0] * R[0, 0] * R[0, 0] + J[1] * R[0, 1] * R[0, 1] + J[2] * R[0, 2] * R[0, 2] + m * (d1 * d1 + d2 * d2)
+        a11 += J[0] * R[1, 0] * R[1, 0] + J[1] * R[1, 1] * R[1, 1] + J[2] * R[1, 2] * R[1, 2] + m * (d0 * d0 + d2 * d2)
+        a22 += J[0] * R[2, 0] * R[2, 0] + J[1] * R[2, 1] * R[2, 1] + J[2] * R[2, 2] * R[2, 2] + m * (d0 * d0 + d1 * d1)
+        a01 += J[0] * R[0, 0] * R[1, 0] + J[1] * R[0, 1] * R[1, 1] + J[2] * R[0, 2] * R[1, 2] - m * d0 * d1
+        a02 += J[0] * R[0, 0] * R[2, 0] + J[1] * R[0, 1] * R[2, 1] + J[2] * R[0, 2] * R[2, 2] - m * d0 * d2
+        a12 += J[0] * R[1, 0] * R[2, 0] + J[1] * R[1, 1] * R[2, 1] + J[2] * R[1, 2] * R[2, 2] - m * d1 * d2
+    # Cramer's rule for the y component of I⁻¹ L (I symmetric)
+    det = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) + a02 * (a01 * a12 - a11 * a02)
+    num = a00 * (L1 * a22 - a12 * L2) - L0 * (a01 * a22 - a12 * a02) + a02 * (a01 * L2 - L1 * a02)
+    return num / det if det != 0.0 else math.nan
 
 
 @njit(**_JIT)
@@ -303,6 +306,7 @@ def advance(n_steps, out_every, dt, scheme, gravity, stop_at_landing,
     n = pos.shape[0]
     rot = np.empty((n, 3, 3))
     omega = np.empty((n, 3))
+    work = np.empty((12, 3))
     nrec = 0
     for step in range(1, n_steps + 1):
         for i in range(n):
@@ -310,12 +314,12 @@ def advance(n_steps, out_every, dt, scheme, gravity, stop_at_landing,
                 vel[i, r] += 0.5 * dt * (force[i, r] / mass[i] + gravity[r])
                 angm[i, r] += 0.5 * dt * torque[i, r]
                 pos[i, r] += dt * vel[i, r]
-            _drift_rotation(quat[i], angm[i], inertia[i], dt, rot[i])
+            _drift_rotation(quat[i], angm[i], inertia[i], dt)
         t = diag[D_TIME] + dt
         diag[D_TIME] = t
         s, sdot = arm_schedule(t, sched)
         joint_forces(pos, vel, quat, angm, inertia, jp, jc, ap, ac, k, b, fs, gprev, q_open, phi,
-                     Kb, Db, s, sdot, scheme, dt, force, torque, fjoint, rot, omega)
+                     Kb, Db, s, sdot, scheme, dt, force, torque, fjoint, rot, omega, work)
         for i in range(n):
             for r in range(3):
                 vel[i, r] += 0.5 * dt * (force[i, r] / mass[i] + gravity[r])

@@ -9,12 +9,13 @@ from scipy.spatial.transform import Rotation
 from sim import anthropometry as anth
 from sim.skater3d import (VARIATIONS, build_skater, skater_jump, skater_jump_batch, validate_variations,
                           variation_defaults)
+from sim.skater3d import integrate as integ
 from sim.skater3d import kernels as K
 from sim.skater3d import templates as T
 from sim.skater3d.body3d import (Body3D, DE_LEVA_RADII_3D, Segment3D, pose, relative_rotations,
                                  segment_rotations, whole_body_inertia)
-from sim.skater3d.integrate import (GRAVITY_M_S2, MAX_GAP_AT_8BW_M, SkaterModel, State, integrate, skater_model,
-                                    stable_time_step)
+from sim.skater3d.integrate import (GRAVITY_M_S2, MAX_GAP_AT_8BW_M, SkaterModel, State, integrate_flight,
+                                    skater_model, stable_time_step)
 from sim.skater3d.result import whole_body
 
 ATHLETE = dict(mass_kg=50.0, height_m=1.60, sex="female")
@@ -183,7 +184,7 @@ def test_arm_schedule_jitted_equals_python_and_is_continuous():
 def _flight(triple, scheme="corrected", duration=0.7, dt=None):
     to, model = triple
     sched = np.array([0.08, 0.12, 1.0, 0.45, 0.12])  # pull in tight, open again: limbs move throughout
-    return to, model, integrate(model, to.state, sched, duration_s=duration, output_hz=200, dt=dt,
+    return to, model, integrate_flight(model, to.state, sched, duration_s=duration, output_hz=200, dt=dt,
                                 scheme=scheme, stop_at_landing=False)
 
 
@@ -212,7 +213,7 @@ def test_paper_increment_scheme_drifts_angular_momentum(triple):
 def test_joint_gaps_stay_under_a_millimetre_through_a_quad(body):
     to = T.takeoff(body, "lutz", 4)
     model = skater_model(body, to.q_open, to.q_tight)
-    tr = integrate(model, to.state, to.sched, duration_s=1.0)
+    tr = integrate_flight(model, to.state, to.sched, duration_s=1.0)
     assert tr.landed
     gaps = np.linalg.norm(tr.spring_force, axis=-1) / model.k
     assert gaps.max() < 1e-3
@@ -249,7 +250,7 @@ def test_rotation_about_the_intermediate_axis_is_unstable(axis, stable):
     w0[axis] = 6.0
     model = _rigid_body(I)
     st = State(np.zeros((1, 3)), np.zeros((1, 3)), np.array([[1.0, 0, 0, 0]]), (I * w0)[None])
-    tr = integrate(model, st, np.array([9.0, 0.1, 0.0, 9.0, 0.1]), duration_s=6.0, output_hz=100, dt=2e-4,
+    tr = integrate_flight(model, st, np.array([9.0, 0.1, 0.0, 9.0, 0.1]), duration_s=6.0, output_hz=100, dt=2e-4,
                    stop_at_landing=False)
     R = _rot(tr.quat[:, 0]).as_matrix()
     w = np.einsum("sba,sb->sa", R, tr.angm[:, 0]) / I
@@ -270,7 +271,7 @@ def test_rotation_about_the_intermediate_axis_is_unstable(axis, stable):
 def test_pulling_the_arms_in_raises_the_spin_by_the_inertia_ratio(body, triple):
     to, model = triple
     sched = np.array([0.15, 0.12, 1.0, 5.0, 0.12])
-    tr = integrate(model, to.state, sched, duration_s=0.6, output_hz=200, stop_at_landing=False)
+    tr = integrate_flight(model, to.state, sched, duration_s=0.6, output_hz=200, stop_at_landing=False)
     wb = whole_body(model, tr)
     trunk_spin = wb["omega_seg"][:, 0, 1]
     before, after = (tr.t > 0.02) & (tr.t < 0.12), (tr.t > 0.45)
@@ -397,12 +398,15 @@ def test_result_arrays_are_named_and_progress_reaches_one():
     assert r.takeoff["heading_deg"] == 0.0 and T.takeoff(build_skater(**ATHLETE), "loop", 2).heading_rad == math.pi
 
 
-def test_time_step_above_the_stability_limit_is_refused(triple):
+def test_time_step_above_the_stability_limit_is_refused(triple, monkeypatch):
     to, model = triple
     limit = stable_time_step(model, to.state.quat)
     assert 1e-5 < limit < 1e-3
     with pytest.raises(ValueError, match="stability limit"):
-        integrate(model, to.state, to.sched, duration_s=0.1, dt=1.01 * limit)
-    # just under the limit the run stays bounded (the limit is real, not a guess)
-    tr = integrate(model, to.state, to.sched, duration_s=0.2, dt=0.9 * limit, stop_at_landing=False)
-    assert np.isfinite(tr.pos).all()
+        integrate_flight(model, to.state, to.sched, duration_s=0.1, dt=1.01 * limit)
+    # just under the limit the run stays bounded, 30 % above it blows up: the limit is real, not a guess
+    tr = integrate_flight(model, to.state, to.sched, duration_s=0.3, dt=0.9 * limit, stop_at_landing=False)
+    assert np.isfinite(tr.pos).all() and np.abs(tr.vel).max() < 30.0
+    monkeypatch.setattr(integ, "stable_time_step", lambda *_: 1.0)
+    with pytest.raises(FloatingPointError, match=r"unstable at t = .* joint '\w+' gap"):
+        integrate_flight(model, to.state, to.sched, duration_s=0.3, dt=1.3 * limit, stop_at_landing=False)
