@@ -249,7 +249,7 @@ class AnalysisResult:
     joint_power (n, J) W — the load of the proximal on the distal segment (for a custom chain the
     last "joint" is the root's proximal end, e.g. the hip of a leg).
     ground_force (n, 2) N and cop_x (n,) m: the total ground reaction on the body and its centre of
-    pressure (NaN while unloaded).  residual_force/_moment: what the root of a whole body is left
+    pressure (NaN while unloaded); ground_moment (n,) N m: its moment about the origin.  residual_force/_moment: what the root of a whole body is left
     with (zero for perfect data; in flight a measure of data quality).
     """
 
@@ -263,6 +263,7 @@ class AnalysisResult:
     joint_moment: np.ndarray
     joint_power: np.ndarray
     ground_force: np.ndarray
+    ground_moment: np.ndarray
     cop_x: np.ndarray
     ground_y: float
     contact: np.ndarray
@@ -466,8 +467,11 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
 
     feet = _feet(body)
     foot_pts = {f: {p: kin.points[p] for p in pts} for f, pts in feet.items()}
-    ground_y = ground_level({f"{f}.{p}": v for f, d in foot_pts.items() for p, v in d.items()})
     measured = _external_loads(opts, body, ms.t, ms.fs, cutoff)
+    if opts.external_forces:  # the force plate's surface, where its centre of pressure lies
+        ground_y = float(np.mean([np.mean(e.get("cop_y") or [0.0]) for e in opts.external_forces]))
+    else:
+        ground_y = ground_level({f"{f}.{p}": v for f, d in foot_pts.items() for p, v in d.items()})
     measured_segments = {e.segment for e in measured}
     foot_contact = {}
     for f, pts in foot_pts.items():
@@ -534,7 +538,7 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
         seg_lengths["estimate_m"] = {k: anth.de_leva_length_m(athlete.sex, k, athlete.height_m) for k in lengths}
     report(1.0, "done")
     return AnalysisResult(model=opts.model_name(), body=body, t=ms.t, markers=fm, kinematics=kin, joints=names,
-                          joint_force=force, joint_moment=moment, joint_power=power, ground_force=gf, cop_x=cop,
+                          joint_force=force, joint_moment=moment, joint_power=power, ground_force=gf, ground_moment=gm, cop_x=cop,
                           ground_y=ground_y, contact=contact, phases=phases, metrics=metrics, filter=filt,
                           segment_lengths=seg_lengths, residual_force=residual_f, residual_moment=residual_m,
                           warnings=warnings)
