@@ -1,0 +1,157 @@
+"""The jitted kernels against a plain, vectorised NumPy step written from the paper's equations."""
+import numpy as np
+import pytest
+
+from sim.body import build_body
+from sim.dem import kernels
+from sim.dem.model import Pin, build_model
+from sim.simulation import AngleTracking, Ground, TorqueDrive, initial_state
+
+G = 9.81
+
+
+def cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def rotate(theta, r):
+    c, s = np.cos(theta), np.sin(theta)
+    return np.stack([c * r[..., 0] - s * r[..., 1], s * r[..., 0] + c * r[..., 1]], -1)
+
+
+def perp(omega, r):
+    """ω × r in the plane."""
+    return np.stack([-omega * r[..., 1], omega * r[..., 0]], -1)
+
+
+def reference_step(m, st, t, dt, scheme):
+    """One symplectic-Euler step of eqs 1-11; returns the new state and the loads at t."""
+    pos, th, vel, om = st["pos"].copy(), st["th"].copy(), st["vel"].copy(), st["om"].copy()
+    spring, gap, friction = st["spring"].copy(), st["gap"].copy(), st["friction"].copy()
+    p, c = m.joint_seg[:, 0], m.joint_seg[:, 1]
+    pin = p < 0
+    pp = np.where(pin, 0, p)
+    rc = rotate(th[c], m.joint_r[:, 2:])
+    rp = np.where(pin[:, None], 0.0, rotate(th[pp], m.joint_r[:, :2]))
+    xp = np.where(pin[:, None], m.joint_r[:, :2], pos[pp] + rp)
+    up = np.where(pin[:, None], 0.0, vel[pp] + perp(om[pp], rp))
+    g = pos[c] + rc - xp
+    u = vel[c] + perp(om[c], rc) - up
+    k, b = m.joint_kb[:, :1], m.joint_kb[:, 1:]
+    if scheme == kernels.SCHEME_PAPER:
+        spring += k * u * dt
+        damp = b * u
+    else:
+        spring += k * (g - gap)
+        gap = g.copy()
+        damp = b * np.sum(u * g, axis=1, keepdims=True) / np.sum(g * g, axis=1, keepdims=True) * g
+    f = -(spring + damp)
+    force = np.zeros_like(pos)
+    force[:, 1] = -m.mass * G
+    moment = np.zeros_like(th)
+    np.add.at(force, c, f)
+    np.add.at(moment, c, cross(rc, f))
+    np.add.at(force, pp[~pin], -f[~pin])
+    np.add.at(moment, pp[~pin], -cross(rp, f)[~pin])
+    # joint moments: torque samples (zero outside), PD towards targets (held), range limits
+    tau = np.array([np.interp(t, m.torque_t, m.torque[:, j], left=0.0, right=0.0)
+                    for j in range(len(p))])
+    ref = np.array([np.interp(t, m.target_t, m.target[:, j]) for j in range(len(p))])
+    refd = np.array([np.interp(t, m.target_t, m.target_rate[:, j]) for j in range(len(p))])
+    phi = th[c] - th[pp]
+    phid = om[c] - om[pp]
+    tau += m.gains[:, 0] * (ref - phi) + m.gains[:, 1] * (refd - phid)
+    lo, hi, kl, bl = m.limits.T
+    above, below = phi > hi, phi < lo
+    tau[above] += np.minimum(-kl[above] * (phi - hi)[above] - bl[above] * phid[above], 0.0)
+    tau[below] += np.maximum(kl[below] * (lo - phi)[below] - bl[below] * phid[below], 0.0)
+    tau = np.where(pin, 0.0, tau)
+    np.add.at(moment, c, tau)
+    np.add.at(moment, pp[~pin], -tau[~pin])
+    # ground: spring-dashpot normal force, tangential spring capped by Coulomb friction
+    y0, kn, bn, kt, bt, mu = m.ground
+    i = m.contact_seg
+    r = rotate(th[i], m.contact_r)
+    v = vel[i] + perp(om[i], r)
+    depth = y0 - (pos[i, 1] + r[:, 1])
+    touching = depth > 0
+    fn = np.where(touching, np.maximum(kn * depth - bn * v[:, 1], 0.0), 0.0)
+    friction = np.where(touching, friction - kt * v[:, 0] * dt, 0.0)
+    ft = np.clip(friction - bt * v[:, 0], -mu * fn, mu * fn)
+    friction = np.where(np.abs(friction - bt * v[:, 0]) > mu * fn, ft, friction)
+    ft = np.where(touching, ft, 0.0)
+    cf = np.stack([ft, fn], 1)
+    np.add.at(force, i, cf)
+    np.add.at(moment, i, cross(r, cf))
+    vel += force / m.mass[:, None] * dt
+    om += moment / m.inertia * dt
+    pos += vel * dt
+    th += om * dt
+    return (dict(pos=pos, th=th, vel=vel, om=om, spring=spring, gap=gap, friction=friction),
+            dict(jf=f, jm=tau, cf=cf))
+
+
+def random_case(seed):
+    rng = np.random.default_rng(seed)
+    body = build_body("segments12", mass_kg=rng.uniform(50, 90), height_m=rng.uniform(1.5, 1.95),
+                      sex="female" if seed % 2 else "male")
+    n, m = len(body.segments), len(body.joints)
+    state = initial_state(body, np.pi / 2 + rng.uniform(-1.2, 1.2, n), rng.uniform(-5, 5, n),
+                          com_velocity=rng.uniform(-3, 3, 2))
+    t = np.sort(rng.uniform(0, 1, 7))
+    torques = TorqueDrive(t, {j: rng.uniform(-200, 200, t.size) for j in body.joint_names})
+    tracked = AngleTracking(t, {j: rng.uniform(-2, 2, t.size) for j in body.joint_names[::2]})
+    limits = {j: tuple(sorted(rng.uniform(-1.5, 1.5, 2))) for j in body.joint_names}
+    model = build_model(body, state, drive=[torques, tracked], ground=Ground(friction=0.5),
+                        joint_limits=limits, pins=[Pin("head", "head")])
+    # the ground cuts through the feet, so that some points sink, and the joints are open
+    model.ground[0] = np.mean([state.positions[body.index(f), 1] for f in ("foot", "foot_far")])
+    st = dict(pos=state.positions + rng.normal(0, 2e-4, (n, 2)), th=state.angles.copy(),
+              vel=state.velocities, om=state.angular_velocities,
+              spring=rng.normal(0, 300, (m + 1, 2)), gap=rng.normal(0, 1e-4, (m + 1, 2)),
+              friction=rng.normal(0, 100, len(model.contact_seg)))
+    model.joint_r[-1, :2] += rng.normal(0, 1e-4, 2)  # the pin's anchor a little off
+    return model, st, float(rng.uniform(t[0], t[-1]))  # a time inside the torque samples
+
+
+def kernel_step(advance, m, st, t, dt, scheme):
+    s = {k: np.array(v, dtype=float) for k, v in st.items()}
+    n, j, q = len(m.mass), len(m.joint_seg), len(m.contact_seg)
+    out = [np.zeros(1), np.zeros((1, n, 2)), np.zeros((1, n)), np.zeros((1, n, 2)), np.zeros((1, n)),
+           np.zeros((1, j, 2)), np.zeros((1, j)), np.zeros((1, q, 2))]
+    status = advance(0, 1, 1, False, t, dt, scheme, G, 0.05, *m.parameter_arrays(),
+                     s["pos"], s["th"], s["vel"], s["om"], s["spring"], s["gap"], s["friction"],
+                     np.zeros(1, dtype=np.int64), *out, np.zeros((8, 6)), np.zeros(1, dtype=np.int64))
+    assert status[0] == kernels.STATUS_OK
+    return s, dict(jf=out[5][0], jm=out[6][0], cf=out[7][0])
+
+
+@pytest.mark.parametrize("scheme", [kernels.SCHEME_PAPER, kernels.SCHEME_CORRECTED])
+@pytest.mark.parametrize("seed", range(4))
+def test_jitted_step_matches_the_numpy_reference(seed, scheme):
+    m, st, t = random_case(seed)
+    dt = 2e-5
+    want, loads = reference_step(m, st, t, dt, scheme)
+    assert (loads["cf"][:, 1] > 0).any() and (loads["cf"][:, 1] == 0).any()  # some touch, some not
+    assert (np.abs(loads["jm"]) > 0).sum() >= len(m.joint_seg) - 1  # every joint but the pin driven
+    for advance in (kernels._advance, kernels._advance.py_func):
+        got, got_loads = kernel_step(advance, m, st, t, dt, scheme)
+        for key in want:
+            np.testing.assert_allclose(got[key], want[key], rtol=1e-10, atol=1e-12, err_msg=key)
+        for key in loads:
+            np.testing.assert_allclose(got_loads[key], loads[key], rtol=1e-10, atol=1e-9, err_msg=key)
+
+
+def test_an_exploding_state_is_reported_with_its_step_and_joint():
+    m, st, t = random_case(0)
+    st["pos"][3] += 1.0  # a segment torn 1 m out of its joints
+    s = {k: np.array(v, dtype=float) for k, v in st.items()}
+    n, j, q = len(m.mass), len(m.joint_seg), len(m.contact_seg)
+    out = [np.zeros(1), np.zeros((1, n, 2)), np.zeros((1, n)), np.zeros((1, n, 2)), np.zeros((1, n)),
+           np.zeros((1, j, 2)), np.zeros((1, j)), np.zeros((1, q, 2))]
+    status = kernels._advance(7, 1, 1, False, 0.0, 1e-5, 1, G, 0.05, *m.parameter_arrays(),
+                              s["pos"], s["th"], s["vel"], s["om"], s["spring"], s["gap"],
+                              s["friction"], np.zeros(1, dtype=np.int64), *out, np.zeros((8, 6)),
+                              np.zeros(1, dtype=np.int64))
+    assert status[0] == kernels.STATUS_JOINT_GAP and status[1] == 7
+    assert 3 in m.joint_seg[status[2]]
