@@ -61,6 +61,36 @@ class Skater3DResult:
     dt_s: float
     landed: bool
 
+    def as_contract(self) -> dict[str, Any]:
+        """The result as JSON-ready lists, in the contract's shape (``GET /api/v1/simulations/{id}``).
+
+        ``com`` {x, y, z, vx, vy, vz}; ``segments`` {name: {x, y, z, qw, qx, qy, qz, wx, wy, wz}}
+        (CoM, body→world quaternion, angular velocity); ``points`` {name: {x, y, z}}; ``joints``
+        {name: {fx, fy, fz}}; the spin, energy and posture series; ``metrics``, ``takeoff``,
+        ``variations``.
+        """
+        def xyz(a: np.ndarray, prefix: str = "") -> dict[str, list]:
+            return {prefix + k: a[:, i].tolist() for i, k in enumerate("xyz")}
+
+        segments = {}
+        for name, s in self.segments.items():
+            d = xyz(s["position"])
+            d.update({"q" + k: s["quaternion"][:, i].tolist() for i, k in enumerate("wxyz")})
+            d.update(xyz(s["angular_velocity"], "w"))
+            segments[name] = d
+        return {
+            "model": "skater3d", "jump_type": self.jump_type, "rotations": self.rotations,
+            "t": self.t.tolist(), "com": {**xyz(self.com), **xyz(self.com_velocity, "v")},
+            "segments": segments, "points": {k: xyz(v) for k, v in self.points.items()},
+            "joints": {k: xyz(v, "f") for k, v in self.joint_force_n.items()},
+            "spin_rate_rev_s": self.spin_rate_rev_s.tolist(), "heading_rev": self.heading_rev.tolist(),
+            "spin_inertia_kg_m2": self.spin_inertia_kg_m2.tolist(), "angular_momentum": xyz(self.angular_momentum),
+            "energy": {"kinetic_j": self.kinetic_energy_j.tolist(), "potential_j": self.potential_energy_j.tolist(),
+                       "joint_spring_j": self.joint_spring_energy_j.tolist()},
+            "arm_posture": self.arm_posture.tolist(), "metrics": dict(self.metrics), "takeoff": dict(self.takeoff),
+            "variations": dict(self.variations), "dt_s": self.dt_s, "landed": self.landed,
+        }
+
 
 def _rotation_matrices(quat: np.ndarray) -> np.ndarray:
     w, x, y, z = np.moveaxis(quat, -1, 0)

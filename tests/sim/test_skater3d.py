@@ -1,4 +1,5 @@
 """The 3-D distinct-element skater: body, kernels against NumPy, conservation laws, known solutions."""
+import json
 import math
 
 import numpy as np
@@ -391,6 +392,10 @@ def test_result_arrays_are_named_and_progress_reaches_one():
     assert set(r.joint_force_n) == {"shoulder_left", "shoulder_right", "elbow_left", "elbow_right", "hip_left",
                                     "hip_right", "knee_left", "knee_right"}
     assert seen == sorted(seen) and seen[-1] == 1.0
+    doc = json.loads(json.dumps(r.as_contract()))
+    assert len(doc["t"]) == n and len(doc["com"]["vy"]) == n and len(doc["joints"]["elbow_left"]["fz"]) == n
+    assert doc["metrics"]["revolutions"] == r.metrics["revolutions"] and doc["segments"]["trunk"]["qw"][0] == \
+        r.segments["trunk"]["quaternion"][0, 0]
     assert r.heading_rev[-1] == pytest.approx(r.metrics["revolutions"], abs=0.01)
     assert r.metrics["landing_underrotation_deg"] == pytest.approx(
         max(0.0, 360 * (2.5 - r.metrics["revolutions"])))
