@@ -22,6 +22,9 @@ ROUTER_MODULES = [
     "service.jumps.router",
     "service.clips.router",
     "service.jobs.router",
+    "service.markers.router",
+    "service.simulations.router",
+    "service.compare.router",
 ]
 log = logging.getLogger("jumplab")
 

@@ -1,0 +1,74 @@
+"""Marker sets: storing and loading a jump's marker trajectories (no FastAPI here)."""
+from __future__ import annotations
+
+import json
+import uuid
+from typing import Any
+
+import numpy as np
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from service.errors import ApiError
+from service.jobs.service import iso
+from service.markers.calibration import Calibration
+from service.markers.formats import MarkerData, from_json_dict, to_json_dict
+from service.models import Jump, MarkerSet
+from service.storage import Storage
+
+
+def marker_set_prefix(club_id: int, jump_id: int, tag: str) -> str:
+    """Storage folder of one marker set (``tag``: the job id, or ``upload-<uuid>``)."""
+    return f"clubs/{club_id}/jumps/{jump_id}/markers/{tag}"
+
+
+def new_upload_tag() -> str:
+    return f"upload-{uuid.uuid4().hex[:12]}"
+
+
+def latest_marker_set(session: Session, jump: Jump) -> MarkerSet:
+    """The jump's newest marker set, or a 404 ApiError saying how to make one."""
+    ms = session.scalars(select(MarkerSet).where(MarkerSet.jump_id == jump.id, MarkerSet.club_id == jump.club_id)
+                         .order_by(MarkerSet.created_at.desc(), MarkerSet.id.desc()).limit(1)).first()
+    if ms is None:
+        raise ApiError(404, "markers_not_found",
+                       f"Jump {jump.id} has no markers yet: run POST /api/v1/jumps/{jump.id}/extractions on its clip "
+                       f"or upload a table with PUT /api/v1/jumps/{jump.id}/markers.")
+    return ms
+
+
+def load_marker_data(storage: Storage, ms: MarkerSet) -> MarkerData:
+    return from_json_dict(json.loads(storage.get_bytes(ms.data_key)))
+
+
+def marker_json_bytes(data: MarkerData) -> bytes:
+    return json.dumps(to_json_dict(data), separators=(",", ":")).encode()
+
+
+def apply_calibration(data: MarkerData, calibration: Calibration) -> None:
+    """Fill ``x_m, y_m`` from the pixel positions (in place)."""
+    world = calibration.to_world(np.stack([data.x_px, data.y_px], axis=-1))
+    data.x_m[:], data.y_m[:] = world[..., 0], world[..., 1]
+
+
+def record_marker_set(session: Session, *, club_id: int, jump_id: int, source: str, data: MarkerData,
+                      data_key: str, job_id: int | None = None, overlay_key: str | None = None,
+                      plot_key: str | None = None, params: dict | None = None,
+                      warnings: list[str] | None = None) -> MarkerSet:
+    """Add the marker_sets row (its files are already in storage)."""
+    ms = MarkerSet(club_id=club_id, jump_id=jump_id, job_id=job_id, source=source,
+                   capture_fps=float(data.capture_fps or 0.0), frames=data.frames, data_key=data_key,
+                   overlay_key=overlay_key, plot_key=plot_key, params=params or {}, warnings=list(warnings or []))
+    session.add(ms)
+    session.flush()
+    return ms
+
+
+def marker_set_to_dict(ms: MarkerSet, names: list[str] | None = None) -> dict[str, Any]:
+    """What the API says about a marker set besides the trajectories themselves."""
+    out = {"id": ms.id, "source": ms.source, "job_id": ms.job_id, "created_at": iso(ms.created_at),
+           "capture_fps": ms.capture_fps, "frames": ms.frames, "warnings": ms.warnings,
+           "overlay": ms.overlay_key is not None, "plot": ms.plot_key is not None}
+    if names is not None:
+        out["markers"] = names
+    return out

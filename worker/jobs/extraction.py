@@ -1,0 +1,108 @@
+"""extraction: track the markers of a jump's clip, calibrate, store JSON, overlay video and plot.
+
+Payload: ``{"jump_id", "clip_id", "request": <ExtractionRequest as JSON>}``. Progress is frames
+done / total while tracking (to 80 %), then while drawing the overlay. The marker_sets row is
+written in the job's completion transaction, so markers exist exactly when the job succeeded.
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+os.environ.setdefault("OPENCV_LOG_LEVEL", "ERROR")
+os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+
+import numpy as np  # noqa: E402
+
+from service.markers.calibration import calibration_from_spec  # noqa: E402
+from service.markers.formats import MarkerData  # noqa: E402
+from service.markers.schemas import ExtractionRequest  # noqa: E402
+from service.markers.service import apply_calibration, marker_json_bytes, marker_set_prefix, record_marker_set  # noqa: E402
+from service.models import Clip  # noqa: E402
+from worker.context import JobContext  # noqa: E402
+from worker.errors import JobError  # noqa: E402
+from worker.vision.detect import HsvRange  # noqa: E402
+from worker.vision.errors import ExtractionRequestError, UnreadableClipError  # noqa: E402
+from worker.vision.extract import MarkerTracks, extract_markers  # noqa: E402
+from worker.vision.overlay import marker_bgr, trajectory_plot_png, write_overlay  # noqa: E402
+from worker.vision.track import MarkerSpec  # noqa: E402
+
+PROGRESS_EVERY = 10          # frames between progress reports (each is a cancellation point)
+TRACKING_SHARE = 0.8         # of the progress bar, with the overlay after it
+
+
+def marker_data(tracks: MarkerTracks, calibration) -> MarkerData:
+    """The tracks as a marker table, in metres too where there is a calibration."""
+    data = MarkerData.empty(tracks.names, tracks.t, tracks.capture_fps)
+    data.x_px[:], data.y_px[:] = tracks.xy_px[..., 0], tracks.xy_px[..., 1]
+    seen = np.isfinite(tracks.xy_px[..., 0])
+    data.quality[:] = np.where(seen, tracks.quality, np.nan)
+    data.interpolated[:] = tracks.interpolated & seen
+    if calibration is not None:
+        apply_calibration(data, calibration)
+    return data
+
+
+def _reporter(ctx: JobContext, start: float, share: float, what: str):
+    def report(done: int, total: int) -> None:
+        if done % PROGRESS_EVERY == 0 or done == total:
+            ctx.progress(start + share * done / max(total, 1), f"{what} frame {done} of {total}")
+    return report
+
+
+def run(ctx: JobContext) -> dict:
+    jump_id, clip_id = ctx.payload["jump_id"], ctx.payload["clip_id"]
+    request = ExtractionRequest.model_validate(ctx.payload["request"])
+    with ctx.session() as session:
+        clip = session.get(Clip, clip_id)
+        if clip is None or clip.club_id != ctx.club_id or clip.jump_id != jump_id:
+            raise JobError("clip_gone", "The clip was replaced or deleted before the extraction ran: start it again.")
+        key, capture_fps, height = clip.storage_key, clip.capture_fps, clip.height
+    try:
+        specs = [MarkerSpec(m.name, HsvRange.checked(m.hsv_low, m.hsv_high, f"markers.{m.name}")) for m in request.markers]
+        calibration = calibration_from_spec(request.calibration.spec(), height) if request.calibration else None
+    except (ExtractionRequestError, ValueError) as exc:
+        raise JobError("invalid_extraction_request", str(exc)) from None
+    seeds = {k: tuple(v) for k, v in (request.seed_positions_px or {}).items()}
+    prefix = marker_set_prefix(ctx.club_id, jump_id, f"job-{ctx.job_id}")
+    ctx.progress(0.0, "reading clip")
+    overlay_key = None
+    with ctx.storage.local_path(key) as path, tempfile.TemporaryDirectory() as tmp:
+        try:
+            tracks = extract_markers(str(path), specs, capture_fps=capture_fps, seed_frame=request.seed_frame,
+                                     seeds=seeds or None, max_gap=request.max_gap_frames,
+                                     progress=_reporter(ctx, 0.0, TRACKING_SHARE if request.overlay else 0.95, "tracking"))
+        except ExtractionRequestError as exc:
+            raise JobError(exc.code, exc.message) from None
+        except UnreadableClipError as exc:
+            raise JobError("unreadable_clip", str(exc)) from None
+        data = marker_data(tracks, calibration)
+        colours = [marker_bgr(m.hsv_low, m.hsv_high) for m in request.markers]
+        codec = None
+        if request.overlay:
+            video = write_overlay(str(path), Path(tmp) / "overlay", tracks.names, tracks.xy_px, tracks.interpolated,
+                                  colours, capture_fps,
+                                  progress=_reporter(ctx, TRACKING_SHARE, 0.95 - TRACKING_SHARE, "drawing overlay"))
+            overlay_key = f"{prefix}/overlay{video.codec.suffix}"
+            ctx.storage.put_path(overlay_key, video.path)
+            codec = {"fourcc": video.codec.fourcc, "mime": video.codec.mime, "browser_playable": video.codec.browser_playable}
+    ctx.progress(0.96, "writing results")
+    metres = calibration is not None
+    xy = np.stack([data.x_m, data.y_m], axis=-1) if metres else tracks.xy_px
+    plot_key = f"{prefix}/trajectories.png"
+    ctx.storage.put_bytes(plot_key, trajectory_plot_png(tracks.names, tracks.t, xy, tracks.interpolated, colours, metres))
+    data_key = f"{prefix}/markers.json"
+    ctx.storage.put_bytes(data_key, marker_json_bytes(data))
+    found = {n: round(float(np.isfinite(tracks.xy_px[:, k, 0]).mean()), 4) for k, n in enumerate(tracks.names)}
+    params = {"request": ctx.payload["request"], "overlay_codec": codec}
+
+    def save(session) -> None:
+        record_marker_set(session, club_id=ctx.club_id, jump_id=jump_id, source="extraction", data=data,
+                          data_key=data_key, job_id=ctx.job_id, overlay_key=overlay_key, plot_key=plot_key,
+                          params=params, warnings=tracks.warnings)
+
+    ctx.on_commit(save)
+    return {"jump_id": jump_id, "frames": tracks.frames, "markers": tracks.names, "found_fraction": found,
+            "interpolated_samples": int(tracks.interpolated.sum()), "calibrated": metres,
+            "overlay_codec": codec, "warnings": tracks.warnings}
