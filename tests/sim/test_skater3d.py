@@ -34,6 +34,11 @@ def triple(body):
     return to, skater_model(body, to.q_open, to.q_tight)
 
 
+def _py(f):
+    """The plain-Python function behind a jitted kernel (itself where NUMBA_DISABLE_JIT=1)."""
+    return getattr(f, "py_func", f)
+
+
 def _rot(quat):
     return Rotation.from_quat(np.asarray(quat)[..., [1, 2, 3, 0]])
 
@@ -122,7 +127,7 @@ def _reference_step(model, st, f, tau, fs, gprev, t, sched, dt, scheme):
         rots.append(r)
     quat = np.array([np.roll(r.as_quat(), 1) for r in rots])
     quat *= np.sign(quat[:, :1] * st["quat"][:, :1] + (quat[:, 1:] * st["quat"][:, 1:]).sum(1, keepdims=True))
-    s, sdot = K.arm_schedule.py_func(t + dt, sched)
+    s, sdot = _py(K.arm_schedule)(t + dt, sched)
     f, tau, fs, gprev = _reference_forces(model, pos, vel, quat, angm, fs, gprev, s, sdot, scheme, dt)
     vel = vel + 0.5 * dt * (f / model.mass[:, None] + g)
     angm = angm + 0.5 * dt * tau
@@ -170,7 +175,7 @@ def test_arm_schedule_jitted_equals_python_and_is_continuous():
     sched = np.array([0.1, 0.12, 0.7, 0.2, 0.1])  # opens before the pull-in is complete
     t = np.linspace(0, 0.5, 2001)
     jit = np.array([K.arm_schedule(x, sched) for x in t])
-    py = np.array([K.arm_schedule.py_func(x, sched) for x in t])
+    py = np.array([_py(K.arm_schedule)(x, sched) for x in t])
     np.testing.assert_allclose(jit, py, rtol=1e-14, atol=1e-15)
     assert np.abs(np.diff(jit[:, 0])).max() < 0.01 and jit[-1, 0] == 0.0 and jit[:, 0].max() < 0.7
     # ds/dt is the derivative of s (except at the instant opening interrupts the pull-in: a kink)
@@ -320,8 +325,9 @@ def test_higher_takeoff_gives_longer_flight_and_more_revolutions():
     assert hi["jump_height_m"] == pytest.approx(3.0 ** 2 / (2 * GRAVITY_M_S2), rel=1e-9)
 
 
-def test_typical_waltz_jump_and_axel_land_their_nominal_turns():
-    w, a = _revs("waltz", 0.5), _revs("axel", 1.5)
+@pytest.mark.parametrize("athlete", [ATHLETE, dict(mass_kg=70.0, height_m=1.78, sex="male")])
+def test_typical_waltz_jump_and_axel_land_their_nominal_turns(athlete):
+    w, a = (skater_jump(**athlete, jump_type=j, rotations=n).metrics for j, n in (("waltz", 0.5), ("axel", 1.5)))
     assert w["revolutions"] == pytest.approx(0.5, abs=0.02)
     assert a["revolutions"] == pytest.approx(1.5, abs=0.05)
     assert 0.45 < w["flight_time_s"] < 0.55 and 0.5 < a["flight_time_s"] < 0.6
