@@ -50,7 +50,8 @@ def main() -> None:
     ap.add_argument("--variants", type=int, default=100)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
-    print(f"skater3d bench  (cores: {os.cpu_count()}, NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', '-')})")
+    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    print(f"skater3d bench  (cores: {os.cpu_count()}, load average {load}: figures are only as quiet as the machine)")
 
     t0 = time.perf_counter()
     skater_jump(**ATHLETE, jump_type="waltz", rotations=0.5)
