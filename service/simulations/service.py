@@ -48,12 +48,25 @@ def simulation_prefix(club_id: int, simulation_id: int) -> str:
 
 
 def skater3d_api():
-    """The 3-D skater's public entry point (``sim.skater3d.simulate_jump``), or ``None`` while it is missing."""
+    """The 3-D skater's public API (:mod:`sim.skater3d`, with ``skater_jump`` and
+    ``validate_variations``), or ``None`` where this installation lacks it."""
     try:
         module = importlib.import_module("sim.skater3d")
     except ImportError:
         return None
-    return getattr(module, "simulate_jump", None)
+    ok = all(hasattr(module, name) for name in ("skater_jump", "skater_jump_batch", "validate_variations"))
+    return module if ok else None
+
+
+def skater3d_jump(session: Session, club_id: int, req: SimulationCreate) -> tuple[str, float | None]:
+    """The jump type and revolutions a skater3d request simulates (its template, or its jump's)."""
+    if req.template is not None:
+        return req.template, req.rotations
+    jump = get_jump(session, club_id=club_id, jump_id=req.from_jump.jump_id)
+    if jump.jump_type == "long_jump":
+        raise _invalid("skater3d simulates skating jumps; this jump is a long jump (use hominoid6 or segments12).",
+                       "model_mismatch")
+    return jump.jump_type, req.rotations if req.rotations is not None else jump.rotations
 
 
 def latest_analysis(session: Session, *, club_id: int, jump_id: int) -> Analysis | None:
@@ -99,13 +112,21 @@ def _check_source(session: Session, club_id: int, athlete: Athlete, req: Simulat
     return analysis.id
 
 
-def _checked_variations(req: SimulationCreate, joints: list[str], segments: list[str]) -> dict:
+def _checked_variations(req: SimulationCreate, joints: list[str], segments: list[str], validate=None) -> dict:
+    """The request's variations, sweep and optimisation checked (422 naming the entry and its range).
+
+    validate: the checker of one variant's variations (skater3d's own; default this package's).
+    """
     raw = req.variations.model_dump(exclude_none=True) if req.variations else {}
     try:
-        validate_variations(raw, model=req.model, duration_s=req.duration_s, joints=joints, segments=segments)
+        if validate is not None:
+            validate(raw)
+        else:
+            validate_variations(raw, model=req.model, duration_s=req.duration_s, joints=joints, segments=segments)
         if req.sweep is not None:
             sweep = req.sweep.model_dump(by_alias=True, exclude_none=True)
-            expand_sweep(sweep, base=raw, model=req.model, duration_s=req.duration_s, joints=joints, segments=segments)
+            expand_sweep(sweep, base=raw, model=req.model, duration_s=req.duration_s, joints=joints,
+                         segments=segments, validate=validate)
         if req.optimise is not None:
             for path, (low, high) in req.optimise.parameters.items():
                 name, _, key = path.partition(".")
@@ -123,6 +144,11 @@ def _checked_variations(req: SimulationCreate, joints: list[str], segments: list
                        {"variants": e.count, "limit": e.limit}) from None
     except VariationError as e:
         raise _variation_error(e) from None
+    except ValueError as e:          # skater3d's checker
+        raise ApiError(422, "variation_out_of_range" if "out of range" in str(e) else "invalid_variation",
+                       f"variations: {e}.") from None
+    if req.model == "skater3d" and req.optimise is not None:
+        raise _invalid("Optimisation runs on the 2-D models; for skater3d use a sweep.")
     if sum(x is not None for x in (req.sweep, req.optimise)) > 1:
         raise _invalid("Ask for a sweep or an optimisation in one request, not both.")
     return raw
@@ -131,16 +157,21 @@ def _checked_variations(req: SimulationCreate, joints: list[str], segments: list
 def create_simulation(session: Session, *, club_id: int, req: SimulationCreate) -> tuple[Simulation, Job]:
     """Check a simulation request, store it and enqueue its jobs (all in the caller's transaction)."""
     athlete = get_athlete(session, club_id=club_id, athlete_id=req.athlete_id)
-    if req.model == "skater3d" and skater3d_api() is None:
+    skater3d = skater3d_api() if req.model == "skater3d" else None
+    if req.model == "skater3d" and skater3d is None:
         raise ApiError(422, "model_not_available", "The 3-D skater (model skater3d) is not available on this "
                        "service yet; use hominoid6 or segments12 with the skating_jump template.")
     analysis_id = _check_source(session, club_id, athlete, req)
-    if req.model == "skater3d":
-        joints, segments = [], []
+    if skater3d is not None:
+        jump_type, rotations = skater3d_jump(session, club_id, req)
+        try:
+            skater3d.validate_variations(jump_type, rotations, {})
+        except ValueError as e:
+            raise _invalid(f"{e}.", "invalid_jump") from None
+        _checked_variations(req, [], [], validate=lambda v: skater3d.validate_variations(jump_type, rotations, v))
     else:
         body = build_body(req.model, mass_kg=athlete.mass_kg, height_m=athlete.height_m, sex=athlete.sex)
-        joints, segments = body.joint_names, body.segment_names
-    _checked_variations(req, joints, segments)
+        _checked_variations(req, body.joint_names, body.segment_names)
     request = req.model_dump(mode="json", by_alias=True, exclude_none=True)
     n_variants = 0
     if req.sweep is not None:

@@ -274,13 +274,18 @@ def template_setup(body: Body, name: str) -> tuple[Setup, TemplateSpec]:
     return Setup(body, state, None, tracking, ground), spec
 
 
-def from_template(body: Body, name: str, *, duration_s: float, output_hz: float,
+#: The template's "film" is sampled like a high-speed camera (Hz), whatever rate the result has.
+TEMPLATE_FILM_HZ = 500.0
+
+
+def from_template(body: Body, name: str, *, duration_s: float,
                   tracking_hz: float = TRACKING_HZ) -> tuple[Baseline, SimulationResult]:
     """The baseline of a template, and the template's own simulated jump (its "film").
 
-    The template is simulated at least 1.2 s so that its take-off, flight and landing are on record.
+    The template is simulated at least 1.2 s, so that its take-off, flight and landing are on
+    record, at :data:`TEMPLATE_FILM_HZ`.
     """
     setup, spec = template_setup(body, name)
-    film = simulate(setup, duration_s=max(duration_s, 1.2), output_hz=output_hz)
+    film = simulate(setup, duration_s=max(duration_s, 1.2), output_hz=TEMPLATE_FILM_HZ)
     return from_analysis(body, film.to_contract(), t_start=0.0, surface=spec.surface,
                          tracking_hz=tracking_hz, source=f"template {name}"), film

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 from .apply import varied_setup
 from .baseline import Baseline
@@ -76,12 +76,16 @@ def sweep_size(sweep: Mapping[str, Any]) -> int:
 
 def expand_sweep(sweep: Mapping[str, Any], *, base: Mapping[str, Any] | None = None, model: str,
                  duration_s: float, joints: Sequence[str] = (), segments: Sequence[str] = (),
-                 max_variants: int = MAX_VARIANTS) -> list[tuple[dict[str, Any], dict[str, Any]]]:
+                 max_variants: int = MAX_VARIANTS,
+                 validate: Callable[[Mapping[str, Any]], dict[str, Any]] | None = None
+                 ) -> list[tuple[dict[str, Any], dict[str, Any]]]:
     """Every variant of a sweep as ``(requested, validated)`` pairs, in grid order.
 
     ``requested`` is the variant as the client wrote it (for the result table); ``validated`` the
     full variations (``base`` merged in) checked and with neutral entries dropped.
     Raises SweepTooLarge above ``max_variants`` (before expanding) and VariationError for a bad entry.
+    validate: checks one variant's full variations (default :func:`validate_variations` for
+    ``model``); ``skater3d`` passes its own checker, whose ValueError is reported the same way.
     """
     if not isinstance(sweep, Mapping):
         raise VariationError("sweep", "must be an object with 'grid' or 'list'")
@@ -106,10 +110,13 @@ def expand_sweep(sweep: Mapping[str, Any], *, base: Mapping[str, Any] | None = N
         if not isinstance(req, Mapping):
             raise VariationError(f"sweep.list[{i}]", "must be an object of variations")
         try:
-            valid = validate_variations(merged(base, req), model=model, duration_s=duration_s,
-                                        joints=joints, segments=segments)
+            full = merged(base, req)
+            valid = validate(full) if validate else validate_variations(
+                full, model=model, duration_s=duration_s, joints=joints, segments=segments)
         except VariationError as e:
             raise VariationError(f"sweep variant {i}: {e.field}", e.message) from None
+        except ValueError as e:
+            raise VariationError(f"sweep variant {i}", str(e)) from None
         out.append((req, valid))
     return out
 

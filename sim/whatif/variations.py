@@ -21,9 +21,10 @@ name                            meaning                                      neu
                                 stop moving relative to the trunk
 ==============================  ===========================================  =========  ==========
 
-``skater3d`` also takes ``takeoff_vertical_velocity_m_s`` (0.5 … 5 m/s), ``takeoff_angular_momentum_scale``
-(×, 0.5 … 1.5), ``pull_in_time_s`` and ``open_time_s`` (0 … duration) and ``pull_in_tightness``
-(0 arms out … 1 tightest).
+``skater3d`` takes ``approach_speed_scale``, ``free_leg_angle_deg`` and its own
+``takeoff_vertical_velocity_m_s`` (0.5 … 5 m/s), ``takeoff_angular_momentum_scale`` (×, 0.5 … 1.5),
+``pull_in_time_s`` and ``open_time_s`` (0 … 2 s after take-off) and ``pull_in_tightness`` (0 arms
+out … 1 tightest); :mod:`sim.skater3d` checks them (its neutral values are the jump type's own).
 
 Validation returns the variations with every neutral entry dropped, so that "absent" and "neutral"
 are the same request and give the baseline bit for bit.
@@ -73,31 +74,30 @@ class Bound:
         return duration_s if self.high_is_duration else self.high
 
 
-_ALL = ("hominoid6", "segments12", "skater3d")
 BOUNDS: dict[str, Bound] = {b.name: b for b in (
     Bound("approach_speed_scale", 0.5, 1.5, 1.0, "×", "horizontal velocity at the start"),
-    Bound("thrust_scale", 0.0, 1.5, 1.0, "×", "muscle moment of a joint", keyed="joint"),
+    Bound("thrust_scale", 0.0, 1.5, 1.0, "×", "muscle moment of a joint", keyed="joint", models=MODELS_2D),
     Bound("takeoff_posture_deg", -30.0, 30.0, 0.0, "°",
           "offset of a joint angle or segment angle at the start (and of its target curve)",
-          keyed="joint_or_segment"),
-    Bound("takeoff_duration_scale", 0.5, 1.5, 1.0, "×", "duration of the take-off"),
+          keyed="joint_or_segment", models=MODELS_2D),
+    Bound("takeoff_duration_scale", 0.5, 1.5, 1.0, "×", "duration of the take-off", models=MODELS_2D),
     Bound("timing_shift_s", -0.1, 0.1, 0.0, "s", "a joint's action later (+) or earlier (-)",
-          keyed="joint"),
+          keyed="joint", models=MODELS_2D),
     Bound("free_leg_angle_deg", -45.0, 45.0, 0.0, "°",
           "free thigh rotated forward (+) about the hip, relative to the body's vertical axis",
           models=("segments12", "skater3d")),
     Bound("arm_stop_time_s", 0.0, math.inf, None, "s",
           "time after the start when arms and free leg stop moving relative to the trunk",
-          high_is_duration=True),
+          high_is_duration=True, models=MODELS_2D),
     Bound("takeoff_vertical_velocity_m_s", 0.5, 5.0, None, "m/s", "vertical CoM velocity at take-off",
           models=("skater3d",)),
     Bound("takeoff_angular_momentum_scale", 0.5, 1.5, 1.0, "×", "angular momentum at take-off",
           models=("skater3d",)),
-    Bound("pull_in_time_s", 0.0, math.inf, None, "s", "time after take-off when the arms pull in",
-          high_is_duration=True, models=("skater3d",)),
+    Bound("pull_in_time_s", 0.0, 2.0, None, "s", "time after take-off when the arms pull in",
+          models=("skater3d",)),
     Bound("pull_in_tightness", 0.0, 1.0, None, "", "0 arms out … 1 tightest", models=("skater3d",)),
-    Bound("open_time_s", 0.0, math.inf, None, "s", "time after take-off when the arms open",
-          high_is_duration=True, models=("skater3d",)),
+    Bound("open_time_s", 0.0, 2.0, None, "s", "time after take-off when the arms open",
+          models=("skater3d",)),
 )}
 
 

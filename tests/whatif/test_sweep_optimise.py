@@ -15,7 +15,7 @@ DURATION, RATE = 1.0, 200.0
 @pytest.fixture(scope="module")
 def skating():
     body = build_body("hominoid6", mass_kg=62.0, height_m=1.70, sex="female")
-    baseline, _ = from_template(body, "skating_jump", duration_s=DURATION, output_hz=RATE)
+    baseline, _ = from_template(body, "skating_jump", duration_s=DURATION)
     return body, baseline
 
 

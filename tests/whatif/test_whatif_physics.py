@@ -28,7 +28,7 @@ def body():
 
 @pytest.fixture(scope="module", params=["long_jump", "skating_jump"])
 def case(request, body):
-    baseline, film = from_template(body, request.param, duration_s=DURATION, output_hz=RATE)
+    baseline, film = from_template(body, request.param, duration_s=DURATION)
     run = simulate(baseline.setup, duration_s=DURATION, output_hz=RATE)
     return request.param, baseline, film, run
 
@@ -81,7 +81,7 @@ def test_more_knee_extensor_thrust_gives_more_vertical_takeoff_velocity(case, bo
 
 
 def test_posture_offsets_turn_the_body_about_the_support_foot(body):
-    baseline, _ = from_template(body, "skating_jump", duration_s=DURATION, output_hz=RATE)
+    baseline, _ = from_template(body, "skating_jump", duration_s=DURATION)
     base = baseline.setup.state
     v = validate_variations({"takeoff_posture_deg": {"knee": 10.0, "trunk": -5.0}}, model=body.model,
                             duration_s=DURATION, joints=body.joint_names, segments=body.segment_names)
@@ -101,7 +101,7 @@ def test_posture_offsets_turn_the_body_about_the_support_foot(body):
 
 
 def test_timing_shift_duration_scale_and_arm_stop_move_the_drive(body):
-    baseline, _ = from_template(body, "skating_jump", duration_s=DURATION, output_hz=RATE)
+    baseline, _ = from_template(body, "skating_jump", duration_s=DURATION)
     base = baseline.setup
     shift = varied_setup(baseline, {"timing_shift_s": {"knee": 0.02}})
     t = np.linspace(0.0, 0.3, 61)
@@ -122,7 +122,7 @@ def test_timing_shift_duration_scale_and_arm_stop_move_the_drive(body):
 
 def test_free_leg_angle_on_the_two_legged_body():
     body12 = build_body("segments12", mass_kg=70.0, height_m=1.80, sex="male")
-    baseline, _ = from_template(body12, "long_jump", duration_s=0.3, output_hz=RATE)
+    baseline, _ = from_template(body12, "long_jump", duration_s=0.3)
     assert (baseline.stance, baseline.free_leg) == ("", "_far")
     setup = varied_setup(baseline, {"free_leg_angle_deg": 15.0})
     j = body12.joint_names
@@ -130,7 +130,7 @@ def test_free_leg_angle_on_the_two_legged_body():
     assert dphi[j.index("hip_far")] == pytest.approx(15.0)
     assert np.allclose(np.delete(dphi, j.index("hip_far")), 0.0, atol=1e-12)
     one_leg = build_body("hominoid6", mass_kg=70.0, height_m=1.80, sex="male")
-    b6, _ = from_template(one_leg, "long_jump", duration_s=0.3, output_hz=RATE)
+    b6, _ = from_template(one_leg, "long_jump", duration_s=0.3)
     with pytest.raises(ValueError, match="two legs"):
         varied_setup(b6, {"free_leg_angle_deg": 15.0})
 

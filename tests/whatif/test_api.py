@@ -1,0 +1,182 @@
+"""The simulation and comparison endpoints, end to end through the queue (SQLite and PostgreSQL)."""
+import io
+import json
+
+import pytest
+from PIL import Image
+from sqlalchemy import func, select
+
+from service.models import Analysis, Job, MarkerSet, Simulation
+from sim.body import build_body
+from sim.whatif.baseline import template_setup
+from sim.whatif.engine import simulate
+from sim.whatif.posture import result_points
+
+SHORT = {"duration_s": 1.0, "output_rate_hz": 100.0}
+
+
+def post(client, headers, body):
+    return client.post("/api/v1/simulations", headers=headers, json=body)
+
+
+def finished(client, headers, sim_id):
+    r = client.get(f"/api/v1/simulations/{sim_id}", headers=headers)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["status"] == "succeeded", body["job"]
+    return body
+
+
+def add_analysis(app, club_id, jump_id, athlete, with_markers=True):
+    """Store a jump's analysis the simulator made itself (known truth), as the analysis job would."""
+    body = build_body("hominoid6", mass_kg=athlete["mass_kg"], height_m=athlete["height_m"], sex=athlete["sex"])
+    setup, _ = template_setup(body, "long_jump")
+    film = simulate(setup, duration_s=1.2, output_hz=500.0)
+    data = film.to_contract()
+    storage = app.state.storage
+    key = f"clubs/{club_id}/jumps/{jump_id}/analysis-test.json"
+    storage.put_bytes(key, json.dumps(data).encode())
+    with app.state.session_factory.begin() as s:
+        s.add(Analysis(club_id=club_id, jump_id=jump_id, options={"model": "hominoid6"}, data_key=key,
+                       metrics=data["metrics"], plots={}, warnings=[]))
+        if with_markers:
+            pts = result_points(body, data)
+            markers = {"capture_fps": 500.0, "frames": len(data["t"]), "markers": {
+                n: {"t": data["t"], "x_m": pts[n][:, 0].tolist(), "y_m": pts[n][:, 1].tolist()} for n in ("hip", "knee", "ankle", "shoulder")}}
+            mkey = f"clubs/{club_id}/jumps/{jump_id}/markers-test.json"
+            storage.put_bytes(mkey, json.dumps(markers).encode())
+            s.add(MarkerSet(club_id=club_id, jump_id=jump_id, source="upload", capture_fps=500.0,
+                            frames=len(data["t"]), data_key=mkey, params={}, warnings=[]))
+    return data
+
+
+def counts(app):
+    with app.state.session_factory() as s:
+        return s.scalar(select(func.count()).select_from(Simulation)), s.scalar(select(func.count()).select_from(Job))
+
+
+def test_template_variant_end_to_end_with_pictures(client, club, athlete, drain):
+    _, headers = club
+    r = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump",
+                               "variations": {"approach_speed_scale": 1.1}, **SHORT})
+    assert r.status_code == 202, r.text
+    sim_id, job = r.json()["id"], r.json()["job"]
+    assert job["kind"] == "simulation" and job["status"] == "queued"
+    assert drain() == 1
+    body = finished(client, headers, sim_id)
+    res = body["result"]
+    for key in ("t", "com", "segments", "joints", "metrics", "baseline_metrics", "differences", "joint_loads"):
+        assert key in res
+    assert res["metrics"]["horizontal_distance_m"] > res["baseline_metrics"]["horizontal_distance_m"]
+    assert res["differences"]["horizontal_distance_m"] == pytest.approx(
+        res["metrics"]["horizontal_distance_m"] - res["baseline_metrics"]["horizontal_distance_m"])
+    assert res["baseline"]["reproduction"]["within_tolerance"]
+    assert set(res["joint_loads"]["ratio"]) == {"hip", "knee", "ankle", "shoulder", "elbow"}
+    assert body["metrics"] == res["metrics"] and body["baseline_metrics"] == res["baseline_metrics"]
+    video = client.get(body["artifacts"]["animation_video"], headers=headers)
+    assert video.status_code == 200 and video.headers["content-type"].startswith("video/") and len(video.content) > 1000
+    gif = client.get(f"/api/v1/simulations/{sim_id}/animation?format=gif", headers=headers)
+    assert gif.headers["content-type"] == "image/gif" and Image.open(io.BytesIO(gif.content)).n_frames > 10
+    png = client.get(f"/api/v1/simulations/{sim_id}/plots/comparison.png", headers=headers)
+    assert png.status_code == 200 and Image.open(io.BytesIO(png.content)).format == "PNG"
+    missing = client.get(f"/api/v1/simulations/{sim_id}/animation?of=markers", headers=headers)
+    assert missing.status_code == 404 and "artifact_not_found" in missing.text
+
+
+def test_from_jump_reproduces_its_analysis_and_shows_markers(app, client, club, athlete, jump, drain):
+    club_id, headers = club
+    add_analysis(app, club_id, jump["id"], athlete)
+    r = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "from_jump": {"jump_id": jump["id"]},
+                               "variations": {"thrust_scale": {"knee": 1.1}}, **SHORT})
+    assert r.status_code == 202, r.text
+    drain()
+    body = finished(client, headers, r.json()["id"])
+    rep = body["result"]["baseline"]["reproduction"]
+    assert rep["com_max_error_m"] < 0.02 and rep["worst_joint_angle_rms_deg"] < 3.0
+    assert body["result"]["metrics"]["takeoff_velocity_y_m_s"] > body["result"]["baseline_metrics"]["takeoff_velocity_y_m_s"]
+    assert "markers_over_baseline_video" in body["artifacts"]
+    gif = client.get(f"/api/v1/simulations/{body['id']}/animation?format=gif&of=markers", headers=headers)
+    assert gif.status_code == 200 and gif.headers["content-type"] == "image/gif"
+
+
+def test_bad_requests_answer_4xx_and_store_nothing(app, client, club, other_club, athlete, jump):
+    _, headers = club
+    _, other_headers = other_club
+    base = {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump", **SHORT}
+    cases = [
+        ({**base, "athlete_id": 9999}, 404, "athlete_not_found"),
+        ({**base, "template": None, "from_jump": {"jump_id": 9999}}, 404, "jump_not_found"),
+        ({**base, "template": None, "from_jump": {"jump_id": jump["id"]}}, 422, "analysis_missing"),
+        ({**base, "variations": {"approach_speed_scale": 3.0}}, 422, "0.5 to 1.5"),
+        ({**base, "variations": {"thrust_scale": {"wrist": 1.1}}}, 422, "choose from"),
+        ({**base, "variations": {"free_leg_angle_deg": 10}}, 422, "not available for model 'hominoid6'"),
+        ({**base, "sweep": {"grid": {"approach_speed_scale": [1.0] * 80, "thrust_scale.knee": [1.0] * 80}}},
+         422, "sweep_too_large"),
+        ({**base, "sweep": {"grid": {"thrust_scale.knee": [1.0, 2.5]}}}, 422, "sweep variant 1"),
+        ({**base, "template": "triple_jump"}, 422, "unknown_template"),
+        ({**base, "from_jump": {"jump_id": jump["id"]}}, 422, "not both"),
+        ({k: v for k, v in base.items() if k != "template"}, 422, "from_jump"),
+    ]
+    for body, status, text in cases:
+        r = post(client, headers, body)
+        assert r.status_code == status, (body, r.text)
+        assert text in r.text and "error" in r.json()
+    assert post(client, other_headers, base).status_code == 404        # another club's athlete
+    assert counts(app) == (0, 0)
+
+
+def test_sweep_split_into_chunk_jobs_equals_single_simulations(client, club, athlete, drain, monkeypatch):
+    import service.simulations.service as sims
+
+    monkeypatch.setattr(sims, "CHUNK_VARIANTS", 4)
+    _, headers = club
+    grid = {"approach_speed_scale": [0.95, 1.0, 1.05], "thrust_scale.knee": [0.9, 1.0, 1.1]}
+    r = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump",
+                               "sweep": {"grid": grid, "objective": "horizontal_distance_m"}, "animation": False, **SHORT})
+    assert r.status_code == 202, r.text
+    sim_id = r.json()["id"]
+    jobs = client.get("/api/v1/jobs", headers=headers).json()["items"]
+    assert sorted(j["kind"] for j in jobs) == ["simulation", "sweep", "sweep", "sweep"]
+    drain()
+    body = finished(client, headers, sim_id)
+    res = body["result"]
+    assert len(res["rows"]) == 9 and res["sweep"]["count"] == 9
+    assert res["rows"][0]["variations"] == {"approach_speed_scale": 0.95, "thrust_scale": {"knee": 0.9}}
+    best = res["best"]
+    assert best["value"] == max(row["metrics"]["horizontal_distance_m"] for row in res["rows"])
+    assert res["rows"][best["index"]]["variations"]["approach_speed_scale"] == 1.05
+    assert "metric_vs_parameter" in " ".join(body["artifacts"])
+    one = res["rows"][5]
+    single = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump",
+                                    "variations": one["variations"], "animation": False, **SHORT}).json()
+    drain()
+    assert finished(client, headers, single["id"])["metrics"] == one["metrics"]
+
+
+def test_compare_jumps_and_simulations(app, client, club, other_club, athlete, jump, drain):
+    club_id, headers = club
+    add_analysis(app, club_id, jump["id"], athlete, with_markers=False)
+    ids = []
+    for k in (1.0, 1.1):
+        r = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump",
+                                   "variations": {"approach_speed_scale": k}, "animation": False, **SHORT})
+        ids.append(r.json()["id"])
+    drain()
+    r = client.get(f"/api/v1/compare?jumps={jump['id']}&simulations={ids[0]},{ids[1]}", headers=headers)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert [it["kind"] for it in body["items"]] == ["jump", "simulation", "simulation"]
+    first = body["items"][0]["metrics"]["horizontal_distance_m"]
+    third = body["items"][2]
+    assert third["differences"]["horizontal_distance_m"] == pytest.approx(third["metrics"]["horizontal_distance_m"] - first)
+    assert body["items"][0]["differences"]["horizontal_distance_m"] == 0.0
+    curve = body["curves"][1]
+    k = min(range(len(curve["t"])), key=lambda i: abs(curve["t"][i]))
+    assert abs(curve["t"][k]) < 0.011 and abs(curve["com_x"][k]) < 0.1 and "knee" in curve["joint_angles_deg"]
+    png = client.get(f"/api/v1/compare?simulations={ids[0]},{ids[1]}&format=png", headers=headers)
+    assert png.headers["content-type"] == "image/png"
+    assert client.get(f"/api/v1/compare?simulations={ids[0]}", headers=headers).status_code == 422
+    assert client.get(f"/api/v1/compare?simulations={ids[0]},x", headers=headers).status_code == 422
+    _, other = other_club
+    assert client.get(f"/api/v1/compare?simulations={ids[0]},{ids[1]}", headers=other).status_code == 404
+    assert client.get(f"/api/v1/simulations/{ids[0]}", headers=other).status_code == 404

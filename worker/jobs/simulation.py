@@ -1,0 +1,409 @@
+"""simulation: a what-if simulation, sweep or optimisation of one request (``simulations`` row).
+
+Payload: ``{"simulation_id", "chunks": [[start, stop], …]}``.  The job builds the baseline (from
+the jump's analysis, or a template), simulates it and the requested variant, and writes the
+result JSON, the animation (video and GIF) and the plots to storage; the ``simulations`` row is
+filled in the job's completion transaction, so a result exists exactly when its job succeeded.
+
+A sweep split into ``sweep`` chunk jobs (``chunks`` not empty) is assembled here: this job runs any
+chunk no worker has started, waits for the running ones, then reads every chunk's rows
+(``chunks/<start>.json``).  A sweep of one chunk runs here entirely.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from datetime import timezone
+from typing import Any, Callable
+
+from sqlalchemy import select
+
+from service.models import Analysis, Athlete, Job, Jump, MarkerSet, Simulation, utcnow
+from service.simulations.service import simulation_prefix
+from sim.body import Body, build_body
+from sim.simulation import SimulationError, SimulationResult
+from sim.whatif.apply import varied_setup
+from sim.whatif.baseline import Baseline, BaselineError, from_analysis, from_template, reproduction
+from sim.whatif.compare import aligned_curves, joint_load_peaks, metric_differences
+from sim.whatif.engine import simulate
+from sim.whatif.optimise import optimise
+from sim.whatif.sweep import best_rows, expand_sweep, merged, variant_metrics
+from sim.whatif.variations import validate_variations
+from worker.context import JobContext
+from worker.errors import JobError
+
+#: Variants per batch call inside a chunk (a progress and cancellation point between calls).
+BATCH = 25
+#: How often the assembling job looks for chunks finished by other workers (s).
+POLL_S = 0.2
+#: Default sweep objective by what is simulated.
+DEFAULT_OBJECTIVE = {"long_jump": "horizontal_distance_m", "figure_skating": "flight_time_s", "skater3d": "revolutions"}
+
+
+@dataclass
+class Prepared:
+    """Everything a simulation or sweep job computes from: the request and its baseline."""
+
+    simulation_id: int
+    request: dict[str, Any]
+    athlete: dict[str, Any]
+    body: Body | None
+    baseline: Baseline | None
+    film: SimulationResult | None
+    analysis: dict | None
+    markers: dict | None
+    variations: dict[str, Any]
+    validate: Callable[[dict], dict]
+
+    @property
+    def model(self) -> str:
+        return self.request["model"]
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.request["duration_s"])
+
+    @property
+    def rate(self) -> float:
+        return float(self.request.get("output_rate_hz", 200.0))
+
+    @property
+    def prefix(self) -> str:
+        return simulation_prefix(self.athlete["club_id"], self.simulation_id)
+
+    def skater3d_jump(self) -> tuple[str, float | None]:
+        if self.request.get("template"):
+            return self.request["template"], self.request.get("rotations")
+        return self.athlete["jump_type"], self.request.get("rotations", self.athlete.get("jump_rotations"))
+
+
+def prepare(ctx: JobContext) -> Prepared:
+    """The request, athlete, analysis and markers of the job's simulation, and its baseline."""
+    sim_id = ctx.payload["simulation_id"]
+    with ctx.session() as session:
+        sim = session.get(Simulation, sim_id)
+        if sim is None or sim.club_id != ctx.club_id:
+            raise JobError("simulation_gone", f"Simulation {sim_id} was deleted before it ran; nothing to do.")
+        request = dict(sim.request)
+        a = session.get(Athlete, sim.athlete_id)
+        athlete = {"club_id": sim.club_id, "mass_kg": a.mass_kg, "height_m": a.height_m, "sex": a.sex,
+                   "discipline": a.discipline}
+        analysis_key = markers_key = None
+        if request.get("analysis_id") is not None:
+            row = session.get(Analysis, request["analysis_id"])
+            if row is None:
+                raise JobError("analysis_gone", "The jump's analysis was deleted before the simulation ran; "
+                                                "analyse the jump again and resubmit.")
+            analysis_key = row.data_key
+            markers_key = session.scalars(select(MarkerSet.data_key).where(
+                MarkerSet.club_id == sim.club_id, MarkerSet.jump_id == sim.jump_id)
+                .order_by(MarkerSet.created_at.desc(), MarkerSet.id.desc()).limit(1)).first()
+        if request["model"] == "skater3d" and sim.jump_id is not None:
+            jump = session.get(Jump, sim.jump_id)
+            athlete["jump_type"], athlete["jump_rotations"] = jump.jump_type, jump.rotations
+    analysis = json.loads(ctx.storage.get_bytes(analysis_key)) if analysis_key else None
+    markers = json.loads(ctx.storage.get_bytes(markers_key)) if markers_key and ctx.storage.exists(markers_key) else None
+    raw = request.get("variations") or {}
+    if request["model"] == "skater3d":
+        from sim import skater3d
+        p = Prepared(sim_id, request, athlete, None, None, None, analysis, markers, {}, lambda v: v)
+        jump_type, rotations = p.skater3d_jump()
+        p.validate = lambda v: skater3d.validate_variations(jump_type, rotations, v)
+        p.variations = raw
+        return p
+    body = build_body(request["model"], mass_kg=athlete["mass_kg"], height_m=athlete["height_m"], sex=athlete["sex"])
+    duration = float(request["duration_s"])
+    rate = float(request.get("output_rate_hz", 200.0))
+    try:
+        if analysis is not None:
+            surface = "ice" if athlete["discipline"] == "figure_skating" else "track"
+            t_start = (request.get("from_jump") or {}).get("t_start")
+            baseline, film = from_analysis(body, analysis, t_start=t_start, surface=surface), None
+        else:
+            baseline, film = from_template(body, request["template"], duration_s=duration)
+    except BaselineError as e:
+        raise JobError("baseline_failed", f"The simulation cannot start from this jump: {e}.") from None
+
+    def validate(v: dict) -> dict:
+        return validate_variations(v, model=body.model, duration_s=duration, joints=body.joint_names,
+                                   segments=body.segment_names)
+
+    return Prepared(sim_id, request, athlete, body, baseline, film, analysis, markers, validate(raw), validate)
+
+
+def sweep_pairs(p: Prepared) -> list[tuple[dict, dict]]:
+    """The sweep's (requested, validated) variants, as checked when the request came in."""
+    return expand_sweep(p.request["sweep"], base=p.request.get("variations") or {}, model=p.model,
+                        duration_s=p.duration_s, joints=p.body.joint_names if p.body else (),
+                        segments=p.body.segment_names if p.body else (),
+                        validate=p.validate if p.model == "skater3d" else None)
+
+
+def chunk_key(p: Prepared, start: int) -> str:
+    return f"{p.prefix}/chunks/{start:05d}.json"
+
+
+def _skater3d_metrics(p: Prepared, variants: list[dict], workers: int = 2) -> list[dict]:
+    from sim import skater3d
+    jump_type, rotations = p.skater3d_jump()
+    runs = skater3d.skater_jump_batch(p.athlete["mass_kg"], p.athlete["height_m"], p.athlete["sex"], jump_type,
+                                      rotations, variants, duration_s=p.duration_s, output_hz=p.rate, workers=workers)
+    return [dict(r.metrics) for r in runs]
+
+
+def compute_rows(ctx: JobContext, p: Prepared, pairs: list[tuple[dict, dict]], start: int, stop: int,
+                 span: tuple[float, float], total: int) -> list[dict]:
+    """Metrics of variants ``start:stop`` in batches, reporting progress within ``span``."""
+    out: list[dict] = []
+    for a in range(start, stop, BATCH):
+        b = min(a + BATCH, stop)
+        variants = [v for _, v in pairs[a:b]]
+        if p.model == "skater3d":
+            out += _skater3d_metrics(p, variants)
+        else:
+            out += variant_metrics(p.baseline, variants, duration_s=p.duration_s, output_hz=p.rate)
+        done = span[0] + (span[1] - span[0]) * (b - start) / max(1, stop - start)
+        ctx.progress(done, f"sweep: variants {start + 1}-{b} of {total}")
+    return out
+
+
+def write_chunk(ctx: JobContext, p: Prepared, start: int, rows: list[dict]) -> None:
+    ctx.storage.put_bytes(chunk_key(p, start), json.dumps({"start": start, "metrics": rows}).encode())
+
+
+def _chunk_jobs(ctx: JobContext, sim_id: int) -> dict[int, Job]:
+    """The sweep chunk jobs of this simulation, by their first variant."""
+    with ctx.session() as session:
+        jobs = session.scalars(select(Job).where(Job.club_id == ctx.club_id, Job.kind == "sweep")).all()
+        for job in jobs:
+            session.expunge(job)
+    return {j.payload["start"]: j for j in jobs if j.payload.get("simulation_id") == sim_id}
+
+
+def _busy(job: Job | None) -> bool:
+    """Whether another worker is computing this chunk now (running, its lease still valid)."""
+    if job is None or job.status != "running" or job.lease_expires_at is None:
+        return False
+    expires = job.lease_expires_at
+    if expires.tzinfo is None:
+        expires = expires.replace(tzinfo=timezone.utc)
+    return expires > utcnow()
+
+
+def sweep_metrics(ctx: JobContext, p: Prepared, pairs: list[tuple[dict, dict]]) -> list[dict]:
+    """Every variant's metrics: computed here, or gathered from the chunk jobs (see module doc)."""
+    chunks = [tuple(c) for c in ctx.payload.get("chunks") or []]
+    total = len(pairs)
+    if not chunks:
+        return compute_rows(ctx, p, pairs, 0, total, (0.1, 0.8), total)
+    rows: dict[int, list[dict]] = {}
+    while len(rows) < len(chunks):
+        for start, stop in chunks:
+            key = chunk_key(p, start)
+            if start not in rows and ctx.storage.exists(key):
+                rows[start] = json.loads(ctx.storage.get_bytes(key))["metrics"]
+        missing = [c for c in chunks if c[0] not in rows]
+        done = sum(b - a for a, b in chunks if a in rows)
+        ctx.progress(0.1 + 0.7 * done / total, f"sweep: {done} of {total} variants done")
+        if not missing:
+            break
+        jobs = _chunk_jobs(ctx, p.simulation_id)
+        idle = [c for c in missing if not _busy(jobs.get(c[0]))]
+        if idle:
+            start, stop = idle[0]
+            rows[start] = compute_rows(ctx, p, pairs, start, stop, (0.1 + 0.7 * done / total,
+                                                                     0.1 + 0.7 * (done + stop - start) / total), total)
+            write_chunk(ctx, p, start, rows[start])
+        else:
+            time.sleep(POLL_S)
+    return [m for start, _ in chunks for m in rows[start]]
+
+
+def _objective(p: Prepared) -> str:
+    sweep = p.request.get("sweep") or {}
+    if sweep.get("objective"):
+        return sweep["objective"]
+    return DEFAULT_OBJECTIVE["skater3d" if p.model == "skater3d" else p.athlete["discipline"]]
+
+
+def _sweep_summary(p: Prepared, pairs, metrics: list[dict]) -> dict[str, Any]:
+    rows = [{"variations": req, "metrics": m} for (req, _), m in zip(pairs, metrics)]
+    per_objective = best_rows(rows)
+    objective = _objective(p)
+    sweep = p.request["sweep"]
+    return {"rows": rows, "best": per_objective.get(objective), "objective": objective,
+            "best_per_objective": per_objective, "parameters": list(sweep.get("grid", {})),
+            "count": len(rows), "failed": sum(1 for m in metrics if "error" in m)}
+
+
+def _run_progress(ctx: JobContext, lo: float, hi: float, stage: str) -> Callable[[float], None]:
+    return lambda f: ctx.progress(lo + (hi - lo) * f, stage)
+
+
+def _result_2d(ctx: JobContext, p: Prepared) -> tuple[dict, dict, list[str], SimulationResult, SimulationResult | None]:
+    """The result JSON of a 2-D request, with its baseline and variant runs."""
+    ctx.progress(0.02, "simulating the baseline")
+    base = simulate(p.baseline.setup, duration_s=p.duration_s, output_hz=p.rate,
+                    progress=_run_progress(ctx, 0.02, 0.1, "simulating the baseline"))
+    extra: dict[str, Any] = {}
+    chosen, requested = p.variations, p.request.get("variations") or {}
+    if p.request.get("sweep"):
+        pairs = sweep_pairs(p)
+        summary = _sweep_summary(p, pairs, sweep_metrics(ctx, p, pairs))
+        extra.update(rows=summary.pop("rows"), best=summary["best"], sweep=summary)
+        if summary["best"] is not None:
+            requested = merged(requested, summary["best"]["variations"])
+            chosen = p.validate(requested)
+    elif p.request.get("optimise"):
+        o = p.request["optimise"]
+        ctx.progress(0.1, "optimising")
+        out = optimise(p.baseline, objective=o["objective"], parameters={k: tuple(v) for k, v in o["parameters"].items()},
+                       base_variations=requested, max_joint_load_increase=o.get("max_joint_load_increase", 0.2),
+                       max_evaluations=o.get("max_evaluations", 60), duration_s=p.duration_s, output_hz=p.rate,
+                       progress=_run_progress(ctx, 0.1, 0.8, "optimising"))
+        extra["optimisation"] = {k: v for k, v in out.items()}
+        requested = merged(requested, out["optimum"]["variations"])
+        chosen = p.validate(requested)
+    if chosen:
+        ctx.progress(0.82, "simulating the variant")
+        variant = simulate(varied_setup(p.baseline, chosen), duration_s=p.duration_s, output_hz=p.rate)
+    else:
+        variant = base
+    result = variant.to_contract()
+    result.update(extra)
+    warnings = []
+    source = p.film if p.film is not None else None
+    rep = reproduction(p.baseline, base)
+    if not rep["within_tolerance"]:
+        warnings.append(f"The baseline follows its source within {100 * rep['com_max_error_m']:.1f} cm (CoM) and "
+                        f"{rep['worst_joint_angle_rms_deg']:.1f}° RMS (joint angles), beyond the 2 cm / 3° aimed at: "
+                        f"read the variant's differences to the baseline rather than its absolute figures.")
+    loads = joint_load_peaks(variant.metrics, base.metrics)
+    if loads["flagged"]:
+        warnings.append(f"This variant raises the peak joint force by more than 20 % at: {', '.join(loads['flagged'])}.")
+    if extra.get("sweep", {}).get("failed"):
+        warnings.append(f"{extra['sweep']['failed']} sweep variant(s) could not be simulated (their state exploded); "
+                        f"their rows carry the error.")
+    result.update(
+        variations=requested, variations_applied=chosen, baseline_metrics=base.metrics,
+        differences=metric_differences(base.metrics, variant.metrics), joint_loads=loads,
+        baseline={"source": p.baseline.source, "t_start": p.baseline.t_start, "takeoff_s": list(p.baseline.takeoff_s),
+                  "support_leg": p.baseline.stance or "near", "reproduction": rep,
+                  "reproduced": "the filmed jump's analysis" if source is None else "the template's own simulated jump"})
+    return result, base.metrics, warnings, variant, base
+
+
+def _result_3d(ctx: JobContext, p: Prepared) -> tuple[dict, dict, list[str]]:
+    from sim import skater3d
+    jump_type, rotations = p.skater3d_jump()
+    ctx.progress(0.05, "simulating the 3-D baseline")
+    args = dict(duration_s=p.duration_s, output_hz=p.rate)
+    base = skater3d.skater_jump(p.athlete["mass_kg"], p.athlete["height_m"], p.athlete["sex"], jump_type, rotations, {}, **args)
+    extra: dict[str, Any] = {}
+    requested = p.request.get("variations") or {}
+    if p.request.get("sweep"):
+        pairs = sweep_pairs(p)
+        summary = _sweep_summary(p, pairs, sweep_metrics(ctx, p, pairs))
+        extra.update(rows=summary.pop("rows"), best=summary["best"], sweep=summary)
+        if summary["best"] is not None:
+            requested = merged(requested, summary["best"]["variations"])
+    ctx.progress(0.85, "simulating the 3-D variant")
+    run = skater3d.skater_jump(p.athlete["mass_kg"], p.athlete["height_m"], p.athlete["sex"], jump_type, rotations,
+                               requested, **args)
+    listed = lambda a: [[float(x) for x in row] for row in a]  # noqa: E731
+    result = {"model": "skater3d", "jump_type": jump_type, "rotations": run.rotations, "t": [float(x) for x in run.t],
+              "com": {"x": [float(x) for x in run.com[:, 0]], "y": [float(x) for x in run.com[:, 1]],
+                      "z": [float(x) for x in run.com[:, 2]]},
+              "points": {k: listed(v) for k, v in run.points.items()},
+              "joints": {j: {"force": listed(f)} for j, f in run.joint_force_n.items()},
+              "spin_rate_rev_s": [float(x) for x in run.spin_rate_rev_s],
+              "metrics": dict(run.metrics), "baseline_metrics": dict(base.metrics),
+              "differences": metric_differences(base.metrics, run.metrics), "takeoff": dict(run.takeoff),
+              "variations": requested, "variations_applied": dict(run.variations), **extra}
+    return result, dict(base.metrics), []
+
+
+def _pictures(ctx: JobContext, p: Prepared, result: dict, variant, base) -> dict[str, bytes]:
+    """The artifacts of a 2-D result: animation (video, GIF), markers over the baseline, plots."""
+    from service.compare.figure import comparison_png
+    from worker.plots.animation import encode_gif, encode_video, stick_figure_frames
+    from worker.plots.whatif_plots import joint_loads_png, metric_vs_parameter_png
+
+    out: dict[str, bytes] = {}
+    body = p.body
+    variant_d = result
+    base_d = base.to_contract() if variant is not base else None
+    if p.request.get("animation", True):
+        ctx.progress(0.88, "rendering the animation")
+        frames = stick_figure_frames(body, variant_d, ghost=base_d, title="variant over baseline" if base_d else "baseline")
+        data, ext, _ = encode_video(frames)
+        out[f"animation_video.{ext}"] = data
+        out["animation_gif.gif"] = encode_gif(frames)
+        if p.markers is not None:
+            base_c = base_d or variant_d
+            frames = stick_figure_frames(body, base_c, markers=p.markers.get("markers"), title="filmed markers over baseline")
+            data, ext, _ = encode_video(frames)
+            out[f"markers_over_baseline_video.{ext}"] = data
+            out["markers_over_baseline_gif.gif"] = encode_gif(frames)
+    ctx.progress(0.94, "drawing the plots")
+    joints = {j.name: (j.parent, j.child) for j in body.joints}
+    curves, labels = [], []
+    for label, r in (("filmed jump", p.analysis), ("baseline", base_d), ("variant" if base_d else "baseline", variant_d)):
+        if r is not None:
+            try:
+                curves.append(aligned_curves(r, joints))
+                labels.append(label)
+            except ValueError:
+                pass
+    if curves:
+        out["comparison_png.png"] = comparison_png(curves, labels)
+    out["joint_loads_png.png"] = joint_loads_png(variant.metrics.get("peak_joint_force_bw") or {},
+                                                 base.metrics.get("peak_joint_force_bw") or {})
+    if "sweep" in result:
+        s = result["sweep"]
+        metrics = [m for m in ("horizontal_distance_m", "flight_time_s", "jump_height_m") if m == s["objective"]] + \
+                  [m for m in ("horizontal_distance_m", "flight_time_s", "jump_height_m") if m != s["objective"]]
+        out["metric_vs_parameter_png.png"] = metric_vs_parameter_png(result["rows"], s["parameters"], metrics,
+                                                                     result["baseline_metrics"])
+    return out
+
+
+def run(ctx: JobContext) -> dict:
+    p = prepare(ctx)
+    try:
+        if p.model == "skater3d":
+            result, base_metrics, warnings = _result_3d(ctx, p)
+            pictures = {}
+            if "sweep" in result:
+                from worker.plots.whatif_plots import metric_vs_parameter_png
+                s = result["sweep"]
+                pictures["metric_vs_parameter_png.png"] = metric_vs_parameter_png(
+                    result["rows"], s["parameters"], [s["objective"], "flight_time_s"], result["baseline_metrics"])
+        else:
+            result, base_metrics, warnings, variant, base = _result_2d(ctx, p)
+            pictures = _pictures(ctx, p, result, variant, base)
+    except SimulationError as e:
+        raise JobError("simulation_exploded", f"{e}.") from None
+    ctx.progress(0.97, "storing the result")
+    data_key = f"{p.prefix}/result.json"
+    ctx.storage.put_bytes(data_key, json.dumps(result, allow_nan=False).encode())
+    artifacts = {}
+    for name, data in pictures.items():
+        stem, ext = name.rsplit(".", 1)
+        key = f"{p.prefix}/{stem}.{ext}"
+        ctx.storage.put_bytes(key, data)
+        artifacts[stem] = key
+    metrics = result["metrics"]
+
+    def store(session) -> None:
+        sim = session.get(Simulation, p.simulation_id)
+        if sim is None:
+            return
+        sim.data_key, sim.metrics, sim.baseline_metrics = data_key, metrics, base_metrics
+        sim.artifacts, sim.warnings = artifacts, warnings
+
+    ctx.on_commit(store)
+    return {"simulation_id": p.simulation_id, "variants": len(result.get("rows", [])) or 1,
+            "artifacts": sorted(artifacts)}

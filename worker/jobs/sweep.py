@@ -1,0 +1,22 @@
+"""sweep: one chunk of a large sweep (variants ``start:stop`` of a simulation request).
+
+Payload: ``{"simulation_id", "start", "stop"}``.  Writes the chunk's metrics to storage
+(``…/chunks/<start>.json``); the request's ``simulation`` job gathers the chunks into the table.
+A chunk already written (by the assembling job, or an earlier attempt) is not computed again.
+"""
+
+from __future__ import annotations
+
+from worker.context import JobContext
+from worker.jobs.simulation import chunk_key, compute_rows, prepare, sweep_pairs, write_chunk
+
+
+def run(ctx: JobContext) -> dict:
+    start, stop = int(ctx.payload["start"]), int(ctx.payload["stop"])
+    p = prepare(ctx)
+    if ctx.storage.exists(chunk_key(p, start)):
+        return {"simulation_id": p.simulation_id, "start": start, "stop": stop, "computed": False}
+    pairs = sweep_pairs(p)
+    rows = compute_rows(ctx, p, pairs, start, stop, (0.0, 1.0), len(pairs))
+    write_chunk(ctx, p, start, rows)
+    return {"simulation_id": p.simulation_id, "start": start, "stop": stop, "computed": True}
