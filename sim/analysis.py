@@ -274,6 +274,7 @@ class AnalysisResult:
     residual_force: np.ndarray | None
     residual_moment: np.ndarray | None
     warnings: list[str]
+    body_weight_n: float = 0.0
 
     def joint(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """(force (n, 2), moment (n,)) at the joint ``name``."""
@@ -288,7 +289,8 @@ class AnalysisResult:
             "com": {"x": _list(k.body_com[:, 0]), "y": _list(k.body_com[:, 1]),
                     "vx": _list(k.body_com_vel[:, 0]), "vy": _list(k.body_com_vel[:, 1]),
                     "ax": _list(k.body_com_acc[:, 0]), "ay": _list(k.body_com_acc[:, 1])},
-            "segments": {s.name: {"angle": _list(k.angle[:, i]), "omega": _list(k.omega[:, i]),
+            "segments": {s.name: {"tail": s.tail, "tip": s.tip,
+                                  "angle": _list(k.angle[:, i]), "omega": _list(k.omega[:, i]),
                                   "alpha": _list(k.alpha[:, i]), "com_x": _list(k.com[:, i, 0]),
                                   "com_y": _list(k.com[:, i, 1]), "mass_kg": s.mass_kg,
                                   "inertia_kg_m2": s.inertia_kg_m2, "length_m": s.length_m}
@@ -298,6 +300,8 @@ class AnalysisResult:
                        for i, j in enumerate(self.joints)},
             "ground_reaction": {"fx": _list(self.ground_force[:, 0]), "fy": _list(self.ground_force[:, 1]),
                                 "cop_x": _list(self.cop_x), "ground_y": self.ground_y},
+            "points": {p: {"x": _list(v[:, 0]), "y": _list(v[:, 1])} for p, v in k.points.items()},
+            "body_weight_n": self.body_weight_n,
             "contact": [bool(c) for c in self.contact],
             "phases": [p.to_contract() for p in self.phases],
             "metrics": self.metrics,
@@ -541,7 +545,7 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
                           joint_force=force, joint_moment=moment, joint_power=power, ground_force=gf, ground_moment=gm, cop_x=cop,
                           ground_y=ground_y, contact=contact, phases=phases, metrics=metrics, filter=filt,
                           segment_lengths=seg_lengths, residual_force=residual_f, residual_moment=residual_m,
-                          warnings=warnings)
+                          warnings=warnings, body_weight_n=weight)
 
 
 def _leftover_on_feet(body: Body, kin: Kinematics, measured: list[ExternalLoad],
