@@ -1,8 +1,9 @@
 """Speed of the 3-D skater: wall time per simulated second and per segment-step, batches.
 
-Run: ``.venv/bin/python bench/skater3d.py [--variants 100] [--workers 2]``.  Prints figures and the
-ratios against baselines measured in the same run: the same kernel run as plain Python
-(``advance.py_func``) and the batch on one thread.
+Run from the repository root as a module (run as a file, ``bench/sim.py`` would shadow the ``sim``
+package): ``.venv/bin/python -m bench.skater3d [--variants 100] [--workers 2]``.  Prints figures and
+the ratios against baselines measured in the same run: the same kernel run as plain Python
+(``_advance.py_func``) and the batch on one thread.
 """
 from __future__ import annotations
 
@@ -38,7 +39,7 @@ def _python_kernel_s_per_step(model, to, steps=20):
     outs = [np.zeros(1), np.zeros((1, n, 3)), np.zeros((1, n, 3)), np.zeros((1, n, 4)), np.zeros((1, n, 3)),
             np.zeros((1, nj, 3)), np.zeros((1, nj, 3)), np.zeros(1)]
     t0 = time.perf_counter()
-    K.advance.py_func(steps, steps, 4e-5, 0, np.array([0.0, -GRAVITY_M_S2, 0.0]), False, s.pos, s.vel, s.quat,
+    K._advance.py_func(steps, steps, 4e-5, 0, np.array([0.0, -GRAVITY_M_S2, 0.0]), False, s.pos, s.vel, s.quat,
                       s.angm, f, tau, fs, gp, fj, diag, np.zeros(nj), model.mass, model.inertia, model.jp, model.jc,
                       model.ap, model.ac, model.k, model.b, model.q_open, model.phi, model.Kb, model.Db, to.sched,
                       model.blade_seg, model.blade_pt, model.fwd_body, *outs)

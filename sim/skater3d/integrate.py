@@ -194,7 +194,7 @@ def integrate_flight(model: SkaterModel, state0: State, sched: np.ndarray, *, du
     """Integrate from ``state0`` (t = 0) for ``duration_s`` or until a blade reaches the ice.
 
     sched: the arm schedule (t_pull, tau_pull, tightness, t_open, tau_open), see
-    :func:`kernels.arm_schedule`.  output_hz: recording rate; dt defaults to the stability limit
+    :func:`kernels._arm_schedule`.  output_hz: recording rate; dt defaults to the stability limit
     × TIME_STEP_SAFETY, rounded down to a whole fraction of the output interval; a given dt above
     the limit is refused.  progress(fraction) is called after every chunk of ``chunk_s`` with the
     simulated time over ``expected_s`` (default duration_s; below 1 until the run ends) and with 1
@@ -222,9 +222,9 @@ def integrate_flight(model: SkaterModel, state0: State, sched: np.ndarray, *, du
     peak = np.zeros(nj)
     grav = np.array([0.0, -GRAVITY_M_S2, 0.0])
     code = SCHEMES[scheme]
-    s0, sdot0 = K.arm_schedule(0.0, sched)
+    s0, sdot0 = K._arm_schedule(0.0, sched)
     rot, omega = np.empty((n, 3, 3)), np.empty((n, 3))
-    K.joint_forces(s.pos, s.vel, s.quat, s.angm, model.inertia, model.jp, model.jc, model.ap, model.ac,
+    K._joint_forces(s.pos, s.vel, s.quat, s.angm, model.inertia, model.jp, model.jc, model.ap, model.ac,
                    model.k, model.b, fs, gprev, model.q_open, model.phi, model.Kb, model.Db, s0, sdot0,
                    code, 0.0, force, torque, fjoint, rot, omega, np.empty((12, 3)))
     fs[:] = 0.0  # the springs start relaxed at the posed gaps (gprev holds them)
@@ -243,7 +243,7 @@ def integrate_flight(model: SkaterModel, state0: State, sched: np.ndarray, *, du
         buf = dict(t=np.empty(m), pos=np.empty((m, n, 3)), vel=np.empty((m, n, 3)), quat=np.empty((m, n, 4)),
                    angm=np.empty((m, n, 3)), fs=np.empty((m, nj, 3)), fj=np.empty((m, nj, 3)), s=np.empty(m))
         t_before = diag[K.D_TIME]
-        nrec = K.advance(steps, out_every, dt, code, grav, stop_at_landing, s.pos, s.vel, s.quat, s.angm,
+        nrec = K._advance(steps, out_every, dt, code, grav, stop_at_landing, s.pos, s.vel, s.quat, s.angm,
                          force, torque, fs, gprev, fjoint, diag, peak, model.mass, model.inertia, model.jp,
                          model.jc, model.ap, model.ac, model.k, model.b, model.q_open, model.phi, model.Kb,
                          model.Db, sched, model.blade_seg, model.blade_pt, model.fwd_body,

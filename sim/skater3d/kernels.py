@@ -32,7 +32,7 @@ Joints (eqs 3-11) are weightless spring-dashpot pairs between the end points a (
 Drives: at each joint an internal couple (equal and opposite on child and parent) tracks a target
 orientation of the child relative to the parent (PD, gains as 3x3 matrices in the child's body
 frame).  The target is q_rel(s) = q_open ⊗ exp(s φ), s(t) the arm schedule (pull-in and opening,
-:func:`arm_schedule`); joints whose target does not move have φ = 0.
+:func:`_arm_schedule`); joints whose target does not move have φ = 0.
 """
 from __future__ import annotations
 
@@ -99,7 +99,7 @@ def _quat_log(w, x, y, z):
 
 
 @njit(**_JIT)
-def arm_schedule(t, sched):
+def _arm_schedule(t, sched):
     """Arm posture parameter s(t) and its rate ds/dt (1/s).
 
     sched = (t_pull, tau_pull, tightness, t_open, tau_open): from t_pull the arms move in over
@@ -168,7 +168,7 @@ def _omega(R, Lw, inertia, out):
 
 
 @njit(**_JIT)
-def joint_forces(pos, vel, quat, angm, inertia, jp, jc, ap, ac, k, b, fs, gprev, q_open, phi,
+def _joint_forces(pos, vel, quat, angm, inertia, jp, jc, ap, ac, k, b, fs, gprev, q_open, phi,
                  Kb, Db, s, sdot, scheme, dt_increment, force, torque, fjoint, rot, omega, work):
     """Joint forces and drive couples on every segment (N, N m; world axes), eqs 3-11.
 
@@ -289,7 +289,7 @@ def _whole_body_spin(mass, inertia, pos, vel, rot, angm):
 
 
 @njit(**_JIT)
-def advance(n_steps, out_every, dt, scheme, gravity, stop_at_landing,
+def _advance(n_steps, out_every, dt, scheme, gravity, stop_at_landing,
             pos, vel, quat, angm, force, torque, fs, gprev, fjoint, diag, peak_joint_force,
             mass, inertia, jp, jc, ap, ac, k, b, q_open, phi, Kb, Db, sched,
             blade_seg, blade_pt, fwd_body,
@@ -317,8 +317,8 @@ def advance(n_steps, out_every, dt, scheme, gravity, stop_at_landing,
             _drift_rotation(quat[i], angm[i], inertia[i], dt)
         t = diag[D_TIME] + dt
         diag[D_TIME] = t
-        s, sdot = arm_schedule(t, sched)
-        joint_forces(pos, vel, quat, angm, inertia, jp, jc, ap, ac, k, b, fs, gprev, q_open, phi,
+        s, sdot = _arm_schedule(t, sched)
+        _joint_forces(pos, vel, quat, angm, inertia, jp, jc, ap, ac, k, b, fs, gprev, q_open, phi,
                      Kb, Db, s, sdot, scheme, dt, force, torque, fjoint, rot, omega, work)
         for i in range(n):
             for r in range(3):

@@ -206,7 +206,7 @@ def planned_angular_momentum(body: Body3D, q_open, q_tight, sched: np.ndarray, r
     s_grid = np.linspace(0.0, 1.0, 21)
     inv_I = np.array([1.0 / spin_inertia(body, posture_at(q_open, q_tight, s)) for s in s_grid])
     t = np.linspace(0.0, flight_s, max(2, int(flight_s / 1e-3) + 1))
-    s_t = np.array([K.arm_schedule(ti, sched)[0] for ti in t])
+    s_t = np.array([K._arm_schedule(ti, sched)[0] for ti in t])
     return float(2.0 * math.pi * rotations / np.trapezoid(np.interp(s_t, s_grid, inv_I), t))
 
 

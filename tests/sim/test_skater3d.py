@@ -127,7 +127,7 @@ def _reference_step(model, st, f, tau, fs, gprev, t, sched, dt, scheme):
         rots.append(r)
     quat = np.array([np.roll(r.as_quat(), 1) for r in rots])
     quat *= np.sign(quat[:, :1] * st["quat"][:, :1] + (quat[:, 1:] * st["quat"][:, 1:]).sum(1, keepdims=True))
-    s, sdot = _py(K.arm_schedule)(t + dt, sched)
+    s, sdot = _py(K._arm_schedule)(t + dt, sched)
     f, tau, fs, gprev = _reference_forces(model, pos, vel, quat, angm, fs, gprev, s, sdot, scheme, dt)
     vel = vel + 0.5 * dt * (f / model.mass[:, None] + g)
     angm = angm + 0.5 * dt * tau
@@ -159,7 +159,7 @@ def test_kernel_step_matches_numpy_reference_on_random_states(body, triple, sche
         diag[K.D_TIME] = t0
         outs = [np.zeros(1), np.zeros((1, n, 3)), np.zeros((1, n, 3)), np.zeros((1, n, 4)), np.zeros((1, n, 3)),
                 np.zeros((1, nj, 3)), np.zeros((1, nj, 3)), np.zeros(1)]
-        K.advance(1, 1, dt, scheme, np.array([0.0, -GRAVITY_M_S2, 0.0]), False, pos, vel, quat, angm, kf, ktau,
+        K._advance(1, 1, dt, scheme, np.array([0.0, -GRAVITY_M_S2, 0.0]), False, pos, vel, quat, angm, kf, ktau,
                   kfs, kg, fj, diag, np.zeros(nj), model.mass, model.inertia, model.jp, model.jc, model.ap,
                   model.ac, model.k, model.b, model.q_open, model.phi, model.Kb, model.Db, sched, model.blade_seg,
                   model.blade_pt, model.fwd_body, *outs)
@@ -174,8 +174,8 @@ def test_kernel_step_matches_numpy_reference_on_random_states(body, triple, sche
 def test_arm_schedule_jitted_equals_python_and_is_continuous():
     sched = np.array([0.1, 0.12, 0.7, 0.2, 0.1])  # opens before the pull-in is complete
     t = np.linspace(0, 0.5, 2001)
-    jit = np.array([K.arm_schedule(x, sched) for x in t])
-    py = np.array([_py(K.arm_schedule)(x, sched) for x in t])
+    jit = np.array([K._arm_schedule(x, sched) for x in t])
+    py = np.array([_py(K._arm_schedule)(x, sched) for x in t])
     np.testing.assert_allclose(jit, py, rtol=1e-14, atol=1e-15)
     assert np.abs(np.diff(jit[:, 0])).max() < 0.01 and jit[-1, 0] == 0.0 and jit[:, 0].max() < 0.7
     # ds/dt is the derivative of s (except at the instant opening interrupts the pull-in: a kink)
