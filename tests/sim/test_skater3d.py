@@ -171,6 +171,27 @@ def test_kernel_step_matches_numpy_reference_on_random_states(body, triple, sche
         np.testing.assert_allclose(kf, ref["f"], rtol=1e-10, atol=1e-6)
 
 
+@pytest.mark.parametrize("scheme", [K.SCHEME_CORRECTED, K.SCHEME_PAPER])
+def test_joint_forces_have_no_net_force_and_only_the_paper_scheme_a_net_moment(body, triple, scheme):
+    _, model = triple
+    rng = np.random.default_rng(3)
+    n, nj = len(model.mass), len(model.k)
+    st = _random_state(body, model, rng)
+    fs, gprev = rng.normal(0, 200.0, (nj, 3)), rng.normal(0, 1e-4, (nj, 3))
+    f, tau, fj = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((nj, 3))
+    K._joint_forces(st["pos"], st["vel"], st["quat"], st["angm"], model.inertia, model.jp, model.jc, model.ap,
+                    model.ac, model.k, model.b, fs, gprev, model.q_open, model.phi, model.Kb, model.Db, 0.4, 2.0,
+                    scheme, 4e-5, f, tau, fj, np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((12, 3)))
+    scale = np.abs(f).max()
+    assert scale > 100.0
+    np.testing.assert_allclose(f.sum(0), 0.0, atol=1e-12 * scale)
+    moment = (tau + np.cross(st["pos"], f)).sum(0)  # about the origin
+    if scheme == K.SCHEME_CORRECTED:
+        np.testing.assert_allclose(moment, 0.0, atol=1e-12 * scale)
+    else:
+        assert np.abs(moment).max() > 1e-3 * scale  # spring force off the gap, forces at two points
+
+
 def test_arm_schedule_jitted_equals_python_and_is_continuous():
     sched = np.array([0.1, 0.12, 0.7, 0.2, 0.1])  # opens before the pull-in is complete
     t = np.linspace(0, 0.5, 2001)
