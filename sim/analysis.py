@@ -351,14 +351,18 @@ def required_markers(options: AnalysisOptions | Mapping) -> list[str]:
     return marker_reads(probe)
 
 
-def check_request(options: AnalysisOptions | Mapping, marker_names: Iterable[str] | None = None) -> AnalysisOptions:
-    """Options checked, and where the marker names are known, checked against them.
+def check_request(options: AnalysisOptions | Mapping, marker_names: Iterable[str] | None = None,
+                  fs_hz: float | None = None) -> AnalysisOptions:
+    """Options checked, and where the marker names and frame rate are known, checked against them.
 
     Raises :class:`AnalysisInputError` naming what is missing (e.g. the far-side markers of
-    ``segments12``), before any work is queued.
+    ``segments12``) or out of range (a cut-off above half the frame rate), before any work is queued.
     """
     if not isinstance(options, AnalysisOptions):
         options = AnalysisOptions.from_request(options)
+    if fs_hz and options.cutoff_hz is not None and options.cutoff_hz >= fs_hz / 2:
+        raise AnalysisInputError(f"filter.cutoff_hz {options.cutoff_hz:g} must be below half the frame rate "
+                                 f"({fs_hz / 2:g} Hz)", "filter.cutoff_hz")
     if marker_names is not None:
         have = {options.marker_map.get(n, n) for n in marker_names}
         missing = [m for m in required_markers(options) if m not in have]

@@ -1,0 +1,1 @@
+"""Analyses of a jump: requests, the stored results and their plots."""

@@ -1,0 +1,46 @@
+"""/api/v1/jumps/{id}/analyses, /api/v1/jumps/{id}/analysis (+ its plots)."""
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Query, Request, Response
+
+from service.analyses import service
+from service.analyses.schemas import AnalysisCreate
+from service.auth import CurrentClub
+from service.db import SessionDep
+from service.jobs.service import job_to_dict
+from service.pagination import PageDep
+
+router = APIRouter(prefix="/jumps/{jump_id}", tags=["analyses"])
+AnalysisId = Annotated[int | None, Query(description="An older analysis of the jump; default the newest.")]
+
+
+@router.post("/analyses", status_code=202, summary="Analyse the jump's newest markers (a job)")
+def post_analysis(jump_id: int, body: AnalysisCreate, club: CurrentClub, session: SessionDep, request: Request) -> dict:
+    """Segment kinematics, CoM, Newton-Euler joint loads, phases and metrics of the jump. The request is
+    checked against the markers before any work (422 names what is missing)."""
+    job = service.create_analysis_job(session, request.app.state.storage, club_id=club.id, jump_id=jump_id, body=body)
+    return {"job": job_to_dict(job)}
+
+
+@router.get("/analyses", summary="The jump's analyses, newest first (metrics, no time series)")
+def get_analyses(jump_id: int, club: CurrentClub, session: SessionDep, page: PageDep) -> dict:
+    rows, total = service.list_analyses(session, club_id=club.id, jump_id=jump_id, limit=page.limit, offset=page.offset)
+    return page.wrap([service.analysis_summary(a) for a in rows], total)
+
+
+@router.get("/analysis", summary="The jump's analysis (the newest unless analysis_id is given)")
+def get_analysis(jump_id: int, club: CurrentClub, session: SessionDep, request: Request,
+                 analysis_id: AnalysisId = None) -> dict:
+    a = service.get_analysis(session, club_id=club.id, jump_id=jump_id, analysis_id=analysis_id)
+    return service.analysis_document(request.app.state.storage, a)
+
+
+@router.get("/analysis/plots/{name}.png", summary="A plot of the analysis (PNG)", response_class=Response,
+            responses={200: {"content": {"image/png": {}}}})
+def get_analysis_plot(jump_id: int, name: str, club: CurrentClub, session: SessionDep, request: Request,
+                      analysis_id: AnalysisId = None) -> Response:
+    """Plots: com_path, joint_angles, joint_moments, joint_forces, stick_figure."""
+    a = service.get_analysis(session, club_id=club.id, jump_id=jump_id, analysis_id=analysis_id)
+    return Response(request.app.state.storage.get_bytes(service.plot_key(a, name)), media_type="image/png")

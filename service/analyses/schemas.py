@@ -1,0 +1,58 @@
+"""Request body of ``POST /api/v1/jumps/{id}/analyses`` (API contract, "Analysis").
+
+The shape is checked here; what depends on the numbers and the markers (a custom chain's links, the
+markers a model needs, a cut-off below the Nyquist rate) is checked by :func:`sim.analysis.check_request`
+so that the request and the worker word their errors alike.
+"""
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class CustomSegment(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    name: str = Field(min_length=1, max_length=64)
+    proximal: str = Field(min_length=1, max_length=64, description="Marker at the proximal end (the joint with the parent).")
+    distal: str = Field(min_length=1, max_length=64, description="Marker at the distal end.")
+    parent: str | None = Field(None, description="The parent segment; exactly one segment has none (the root).")
+    mass_kg: float = Field(description="Segment mass (kg), positive.")
+    com_from_proximal: float = Field(description="CoM position, fraction of the length from the proximal end (0-1).")
+    inertia_kg_m2: float = Field(description="Moment of inertia about the CoM, sagittal axis (kg m²), positive.")
+
+
+class CustomModel(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    segments: list[CustomSegment] = Field(min_length=1, max_length=32)
+
+
+class FilterSpec(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    cutoff_hz: float | None = Field(None, description="Cut-off (Hz) of the low-pass; absent: residual analysis chooses it.")
+    order: int = Field(2, description="Order of one pass (the forward-backward result has twice that).")
+    forces: bool = Field(True, description="Filter measured external forces with the same low-pass (van den Bogert & "
+                                           "de Koning 1996: keeps impact artefacts out of the joint loads).")
+
+
+class ExternalForce(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    segment: str = Field(description="The segment the load acts on, e.g. foot.")
+    t: list[float] = Field(description="Sample times (s, from the first frame of the clip).")
+    fx: list[float] = Field(description="Force on the body (N), forward.")
+    fy: list[float] = Field(description="Force on the body (N), up.")
+    cop_x: list[float] = Field(description="Centre of pressure (m), x.")
+    cop_y: list[float] | None = Field(None, description="Centre of pressure (m), y; default 0 (the ground).")
+
+
+class AnalysisCreate(BaseModel):
+    """What to analyse the jump's newest marker set with."""
+
+    model_config = ConfigDict(extra="forbid")
+    model: Literal["hominoid6", "segments12"] | CustomModel = "hominoid6"
+    marker_map: dict[str, str] | None = Field(None, description="Your marker names -> the model's.")
+    segment_parameters: Literal["de_leva_1996", "dempster_winter"] | None = None
+    filter: FilterSpec | None = None
+    external_forces: list[ExternalForce] | None = None
+    plot_time_s: float | None = Field(None, description="Instant (s) of the stick figure with joint load arrows; "
+                                                         "default: the peak ground force, else take-off.")

@@ -1,0 +1,116 @@
+"""Analyses: requests checked before any work, stored results read back (no FastAPI here).
+
+A request is checked against the jump's newest marker set (a model's missing markers, a bad
+custom chain or option answer 422 naming what is wrong) and queued as an ``analysis`` job that
+reads exactly that marker set.  The worker (:mod:`worker.jobs.analysis`) stores the analysis JSON
+and its plots and adds the ``analyses`` row when the job succeeds.  Every analysis is kept; the
+newest is served by default.
+"""
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from sqlalchemy import func, select
+from sqlalchemy.orm import Session
+
+from service.analyses.schemas import AnalysisCreate
+from service.errors import ApiError
+from service.jobs.service import enqueue, iso
+from service.jumps.service import get_jump
+from service.markers.service import latest_marker_set, load_marker_data
+from service.models import Analysis, Athlete, Job
+from service.storage import Storage
+from sim.analysis import AnalysisInputError, check_request
+
+#: Plot names a finished analysis has (see worker/plots/analysis_plots.py).
+PLOTS = ("com_path", "joint_angles", "joint_moments", "joint_forces", "stick_figure")
+
+
+def analysis_prefix(club_id: int, jump_id: int, tag: str) -> str:
+    """Storage folder of one analysis (``tag``: ``job-<id>``)."""
+    return f"clubs/{club_id}/jumps/{jump_id}/analyses/{tag}"
+
+
+def invalid(e: AnalysisInputError) -> ApiError:
+    return ApiError(422, "invalid_analysis", e.message, {"field": e.field} if e.field else None)
+
+
+def request_options(body: AnalysisCreate) -> dict[str, Any]:
+    """The analysis options of a request (the API body less the plot instant)."""
+    out = body.model_dump(exclude_none=True)
+    out.pop("plot_time_s", None)
+    return out
+
+
+def create_analysis_job(session: Session, storage: Storage, *, club_id: int, jump_id: int,
+                        body: AnalysisCreate) -> Job:
+    """Check the request against the jump, its athlete and its newest markers; queue the job."""
+    jump = get_jump(session, club_id=club_id, jump_id=jump_id)
+    athlete = session.get(Athlete, jump.athlete_id)
+    ms = latest_marker_set(session, jump)
+    options = request_options(body)
+    try:
+        check_request(options, load_marker_data(storage, ms).names, fs_hz=ms.capture_fps)
+    except AnalysisInputError as e:
+        raise invalid(e) from None
+    if not (athlete.mass_kg and athlete.mass_kg > 0):
+        raise ApiError(422, "invalid_athlete", f"Athlete {athlete.id} has no positive mass_kg; correct it with "
+                                               f"PATCH /api/v1/athletes/{athlete.id}.")
+    payload = {"jump_id": jump.id, "marker_set_id": ms.id, "options": options,
+               "plot_time_s": body.plot_time_s}
+    return enqueue(session, club_id=club_id, kind="analysis", payload=payload)
+
+
+def list_analyses(session: Session, *, club_id: int, jump_id: int, limit: int, offset: int) -> tuple[list[Analysis], int]:
+    """The jump's analyses, newest first, and how many there are."""
+    get_jump(session, club_id=club_id, jump_id=jump_id)
+    where = (Analysis.club_id == club_id, Analysis.jump_id == jump_id)
+    total = session.scalar(select(func.count()).select_from(Analysis).where(*where))
+    rows = session.scalars(select(Analysis).where(*where).order_by(Analysis.created_at.desc(), Analysis.id.desc())
+                           .limit(limit).offset(offset)).all()
+    return list(rows), int(total or 0)
+
+
+def get_analysis(session: Session, *, club_id: int, jump_id: int, analysis_id: int | None = None) -> Analysis:
+    """One analysis of the jump (default the newest); 404 naming what is missing."""
+    jump = get_jump(session, club_id=club_id, jump_id=jump_id)
+    q = select(Analysis).where(Analysis.club_id == club_id, Analysis.jump_id == jump.id)
+    if analysis_id is not None:
+        row = session.scalars(q.where(Analysis.id == analysis_id)).first()
+        if row is None:
+            raise ApiError(404, "analysis_not_found", f"Jump {jump.id} has no analysis with id {analysis_id}.")
+        return row
+    row = session.scalars(q.order_by(Analysis.created_at.desc(), Analysis.id.desc()).limit(1)).first()
+    if row is None:
+        raise ApiError(404, "analysis_not_found", f"Jump {jump.id} has no analysis yet: start one with "
+                                                  f"POST /api/v1/jumps/{jump.id}/analyses.")
+    return row
+
+
+def plot_urls(a: Analysis) -> dict[str, str]:
+    return {name: f"/api/v1/jumps/{a.jump_id}/analysis/plots/{name}.png?analysis_id={a.id}"
+            for name in (a.plots or {})}
+
+
+def analysis_summary(a: Analysis) -> dict[str, Any]:
+    """What the list says about an analysis (no time series)."""
+    return {"id": a.id, "jump_id": a.jump_id, "job_id": a.job_id, "created_at": iso(a.created_at),
+            "model": (a.options or {}).get("model"), "options": a.options, "metrics": a.metrics,
+            "warnings": a.warnings, "plots": plot_urls(a)}
+
+
+def analysis_document(storage: Storage, a: Analysis) -> dict[str, Any]:
+    """The GET /analysis JSON: the stored analysis in the contract's shape plus its identity."""
+    data = json.loads(storage.get_bytes(a.data_key))
+    data.update(id=a.id, jump_id=a.jump_id, job_id=a.job_id, created_at=iso(a.created_at), options=a.options,
+                plots=plot_urls(a))
+    return data
+
+
+def plot_key(a: Analysis, name: str) -> str:
+    key = (a.plots or {}).get(name)
+    if key is None:
+        raise ApiError(404, "plot_not_found", f"Analysis {a.id} has no plot {name!r}; plots: "
+                                              f"{', '.join(sorted(a.plots or {})) or 'none'}.")
+    return key

@@ -1,0 +1,85 @@
+"""The analysis over HTTP: markers in, POST /analyses, the worker, GET /analysis and its plots."""
+import json
+
+import numpy as np
+import pytest
+
+from .conftest import contract_markers
+
+
+def put_markers(client, headers, jump_id, markers, t):
+    data = contract_markers(t, markers, 500.0)
+    r = client.put(f"/api/v1/jumps/{jump_id}/markers", content=json.dumps(data),
+                   headers={**headers, "Content-Type": "application/json"})
+    assert r.status_code == 201, r.text
+
+
+@pytest.fixture
+def near_side(seg12):
+    _, sj, noisy = seg12
+    return sj.t, {k: v for k, v in noisy.items() if not k.endswith("_far")}
+
+
+def test_analysis_over_http(client, club, other_club, jump, drain, near_side):
+    _, headers = club
+    t, markers = near_side
+    jid = jump["id"]
+    assert client.get(f"/api/v1/jumps/{jid}/analysis", headers=headers).status_code == 404
+    put_markers(client, headers, jid, markers, t)
+
+    # refused before any work: segments12 without the far side names what is missing
+    r = client.post(f"/api/v1/jumps/{jid}/analyses", json={"model": "segments12"}, headers=headers)
+    assert r.status_code == 422, r.text
+    assert r.json()["error"]["code"] == "invalid_analysis" and "hip_far" in r.json()["error"]["message"]
+    for bad in ({"model": "segments13"}, {"model": {"segments": []}},
+                {"model": "hominoid6", "filter": {"cutoff_hz": 400}}):
+        assert client.post(f"/api/v1/jumps/{jid}/analyses", json=bad, headers=headers).status_code == 422
+    assert client.get("/api/v1/jobs", headers=headers).json()["total"] == 0
+
+    job = client.post(f"/api/v1/jumps/{jid}/analyses", json={"model": "hominoid6"}, headers=headers)
+    assert job.status_code == 202, job.text
+    drain()
+    done = client.get(f"/api/v1/jobs/{job.json()['job']['id']}", headers=headers).json()
+    assert done["status"] == "succeeded", done
+    first = client.get(f"/api/v1/jumps/{jid}/analysis", headers=headers).json()
+    assert first["model"] == "hominoid6" and first["filter"]["method"] == "residual_analysis"
+    assert len(first["t"]) == t.size and set(first["joints"]) == {"hip", "knee", "ankle", "shoulder", "elbow"}
+    assert first["metrics"]["takeoff_time_s"] == pytest.approx(0.134, abs=0.03)
+    png = client.get(first["plots"]["stick_figure"], headers=headers)
+    assert png.status_code == 200 and png.headers["content-type"] == "image/png" and png.content[:4] == b"\x89PNG"
+
+    # again with other options: both kept, the newest served
+    client.post(f"/api/v1/jumps/{jid}/analyses", json={"model": "hominoid6", "filter": {"cutoff_hz": 10}},
+                headers=headers)
+    drain()
+    newest = client.get(f"/api/v1/jumps/{jid}/analysis", headers=headers).json()
+    assert newest["filter"] == {"method": "given", "cutoff_hz": 10.0, "order": 2, "forces_filtered": False}
+    listed = client.get(f"/api/v1/jumps/{jid}/analyses", headers=headers).json()
+    assert listed["total"] == 2 and listed["items"][0]["id"] == newest["id"]
+    again = client.get(f"/api/v1/jumps/{jid}/analysis", params={"analysis_id": first["id"]}, headers=headers).json()
+    assert again["filter"]["method"] == "residual_analysis"
+    assert np.allclose(again["com"]["x"][10:20], first["com"]["x"][10:20])
+
+    # another club sees nothing of it
+    _, other = other_club
+    assert client.get(f"/api/v1/jumps/{jid}/analysis", headers=other).status_code == 404
+    assert client.get(f"/api/v1/jumps/{jid}/analyses", headers=other).status_code == 404
+    assert client.get(first["plots"]["com_path"], headers=other).status_code == 404
+    assert client.post(f"/api/v1/jumps/{jid}/analyses", json={"model": "hominoid6"}, headers=other).status_code == 404
+
+
+def test_markers_lost_in_every_frame_fail_the_job_with_the_reason(client, club, jump, drain, near_side):
+    _, headers = club
+    t, markers = near_side
+    dead = dict(markers, elbow=np.full_like(markers["elbow"], np.nan))
+    put_markers(client, headers, jump["id"], dead, t)
+    r = client.post(f"/api/v1/jumps/{jump['id']}/analyses", json={"model": "hominoid6"}, headers=headers)
+    assert r.status_code in (202, 422), r.text
+    if r.status_code == 202:
+        drain()
+        job = client.get(f"/api/v1/jobs/{r.json()['job']['id']}", headers=headers).json()
+        assert job["status"] == "failed" and job["error"]["code"] == "invalid_markers"
+        assert "elbow" in job["error"]["message"]
+        assert client.get(f"/api/v1/jumps/{jump['id']}/analysis", headers=headers).status_code == 404
+    else:
+        assert "elbow" in r.json()["error"]["message"]
