@@ -23,6 +23,7 @@ ROUTER_MODULES = [
     "service.clips.router",
     "service.jobs.router",
     "service.markers.router",
+    "service.analyses.router",
     "service.simulations.router",
     "service.compare.router",
 ]
