@@ -99,3 +99,25 @@ def test_gap_whose_fill_leaves_the_image_stays_null():
     xy = np.stack([x, np.full_like(x, 100.0)], axis=1)[:, None, :]
     filled, _, interp = fill_gaps(xy, np.ones(xy.shape[:2]), 10, bounds=(800, 600))
     assert np.isnan(filled[10:15, 0, 0]).all() and not interp.any()
+
+
+def test_fast_hsv_mask_equals_opencv_pixel_for_pixel():
+    from worker.vision.detect import hsv_mask_fast
+
+    img = np.random.default_rng(0).integers(0, 256, (256, 256, 3), dtype=np.uint8)
+    for colour in (RED, HsvRange((45, 110, 90), (75, 255, 255)), HsvRange((0, 0, 0), (179, 255, 255)),
+                   HsvRange((100, 50, 50), (125, 200, 255))):
+        reference = colour.mask(cv2.cvtColor(img, cv2.COLOR_BGR2HSV)) > 0
+        assert np.array_equal(hsv_mask_fast(img, colour), reference)
+
+
+def test_connected_components_match_opencv():
+    from worker.vision.detect import _label_components
+
+    mask = np.random.default_rng(1).random((60, 70)) > 0.55
+    labels, count = _label_components(mask)
+    ref_count, ref = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
+    assert count == ref_count - 1
+    # The same partition: each of our labels maps onto exactly one of OpenCV's and back.
+    pairs = {(a, b) for a, b in zip(labels[mask], ref[mask])}
+    assert len(pairs) == count and len({a for a, _ in pairs}) == count and len({b for _, b in pairs}) == count

@@ -96,31 +96,161 @@ def find_blobs(frame: np.ndarray, colour: HsvRange, rect: tuple[int, int, int, i
     x0, y0, x1, y1 = max(rect[0], 0), max(rect[1], 0), min(rect[2], width), min(rect[3], height)
     if x1 - x0 < 3 or y1 - y0 < 3:
         return []
-    roi = frame[y0:y1, x0:x1]
-    mask = colour.mask(cv2.cvtColor(roi, cv2.COLOR_BGR2HSV))
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8, ltype=cv2.CV_32S)
-    if count == 1:
-        return []
     if weights is None:
         weights = colour.chroma_weights()
-    blobs = []
-    rh, rw = mask.shape
-    for label in range(1, count):
-        bx, by, bw, bh, area = stats[label]
-        if not min_area_px <= area <= max_area_px or area < min_fill * bw * bh:
+    found = _find_blobs_kernel(frame, x0, y0, x1, y1, np.array(colour.low, np.int64), np.array(colour.high, np.int64),
+                               colour.wraps, weights.astype(np.float64), float(min_area_px), float(max_area_px),
+                               float(min_fill), float(max_aspect), BLOB_MARGIN_PX, _NEAR, _RING, _APART, _SDIV, _HDIV)
+    return [Blob(float(b[0]), float(b[1]), float(b[2]), float(b[3]), bool(b[4])) for b in found]
+
+
+def _division_tables() -> tuple[np.ndarray, np.ndarray]:
+    """OpenCV's fixed-point (12-bit) tables: 255 * 2^12 / v for S and 180 * 2^12 / (6 diff) for H."""
+    i = np.arange(256, dtype=np.float64)
+    with np.errstate(divide="ignore"):
+        sdiv = np.where(i > 0, np.round((255 << 12) / i), 0).astype(np.int64)
+        hdiv = np.where(i > 0, np.round((180 << 12) / (6.0 * i)), 0).astype(np.int64)
+    return sdiv, hdiv
+
+
+_SDIV, _HDIV = _division_tables()
+
+
+def hsv_mask_fast(roi: np.ndarray, colour: HsvRange) -> np.ndarray:
+    """Boolean in-range mask of a BGR image, computed without the intermediate HSV image."""
+    return _hsv_mask_kernel(roi, np.array(colour.low, np.int64), np.array(colour.high, np.int64), colour.wraps,
+                            _SDIV, _HDIV)
+
+
+@njit(cache=True, nogil=True)
+def _hsv_mask_kernel(roi, low, high, wraps, sdiv_table, hdiv_table):
+    """In-range mask of a BGR window, with OpenCV's 8-bit BGR -> HSV arithmetic (H 0-179).
+
+    The same fixed-point formulas as ``cv2.cvtColor(..., COLOR_BGR2HSV)`` (12-bit division
+    tables), so the mask equals ``HsvRange.mask(cv2.cvtColor(roi, COLOR_BGR2HSV))`` pixel for pixel.
+    """
+    h, w = roi.shape[0], roi.shape[1]
+    mask = np.zeros((h, w), np.bool_)
+    shift = 12
+    half = 1 << (shift - 1)
+    for y in range(h):
+        for x in range(w):
+            b, g, r = np.int64(roi[y, x, 0]), np.int64(roi[y, x, 1]), np.int64(roi[y, x, 2])
+            v = max(b, g, r)
+            vmin = min(b, g, r)
+            diff = v - vmin
+            s = (diff * sdiv_table[v] + half) >> shift
+            if v < low[2] or v > high[2] or s < low[1] or s > high[1]:
+                continue
+            if v == r:
+                hh = g - b
+            elif v == g:
+                hh = b - r + 2 * diff
+            else:
+                hh = r - g + 4 * diff
+            hh = (hh * hdiv_table[diff] + half) >> shift
+            if hh < 0:
+                hh += 180
+            if wraps:
+                mask[y, x] = hh >= low[0] or hh <= high[0]
+            else:
+                mask[y, x] = low[0] <= hh <= high[0]
+    return mask
+
+
+@njit(cache=True, nogil=True)
+def _find(parent, i):
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+@njit(cache=True, nogil=True)
+def _label_components(mask):
+    """8-connected components of a boolean image: (labels 1..n, 0 = background; n)."""
+    h, w = mask.shape
+    provisional = np.zeros((h, w), np.int32)
+    parent = np.zeros(h * w + 1, np.int64)
+    n = 0
+    for y in range(h):
+        for x in range(w):
+            if not mask[y, x]:
+                continue
+            best = 0
+            for dy, dx in ((-1, -1), (-1, 0), (-1, 1), (0, -1)):
+                yy, xx = y + dy, x + dx
+                if 0 <= yy and 0 <= xx < w and provisional[yy, xx] > 0:
+                    root = _find(parent, provisional[yy, xx])
+                    if best == 0:
+                        best = root
+                    elif root != best:
+                        lo, hi = min(root, best), max(root, best)
+                        parent[hi] = lo
+                        best = lo
+            if best == 0:
+                n += 1
+                parent[n] = n
+                best = n
+            provisional[y, x] = best
+    final = np.zeros(n + 1, np.int32)
+    count = 0
+    for i in range(1, n + 1):
+        root = _find(parent, i)
+        if final[root] == 0:
+            count += 1
+            final[root] = count
+        final[i] = final[root]
+    labels = np.zeros((h, w), np.int32)
+    for y in range(h):
+        for x in range(w):
+            if provisional[y, x] > 0:
+                labels[y, x] = final[provisional[y, x]]
+    return labels, count
+
+
+@njit(cache=True, nogil=True)
+def _find_blobs_kernel(frame, x0, y0, x1, y1, low, high, wraps, weights, min_area, max_area, min_fill,
+                       max_aspect, margin, near_off, ring_off, apart_off, sdiv_table, hdiv_table):
+    """Rows [x, y, alpha sum, contrast, at image edge] of the blobs in frame[y0:y1, x0:x1] that pass
+    the size and shape checks (see ``find_blobs``), in frame coordinates."""
+    height, width = frame.shape[0], frame.shape[1]
+    roi = frame[y0:y1, x0:x1]
+    labels, count = _label_components(_hsv_mask_kernel(roi, low, high, wraps, sdiv_table, hdiv_table))
+    rh, rw = labels.shape
+    area = np.zeros(count + 1, np.int64)
+    bx0 = np.full(count + 1, rw, np.int64)
+    by0 = np.full(count + 1, rh, np.int64)
+    bx1 = np.full(count + 1, -1, np.int64)
+    by1 = np.full(count + 1, -1, np.int64)
+    for y in range(rh):
+        for x in range(rw):
+            lab = labels[y, x]
+            if lab > 0:
+                area[lab] += 1
+                bx0[lab], by0[lab] = min(bx0[lab], x), min(by0[lab], y)
+                bx1[lab], by1[lab] = max(bx1[lab], x), max(by1[lab], y)
+    out = np.zeros((count, 5))
+    n = 0
+    for lab in range(1, count + 1):
+        bw, bh = bx1[lab] - bx0[lab] + 1, by1[lab] - by0[lab] + 1
+        if area[lab] < min_area or area[lab] > max_area or area[lab] < min_fill * bw * bh:
             continue
         if max(bw, bh) > max_aspect * min(bw, bh):
             continue
-        touches_window = bx == 0 or by == 0 or bx + bw == rw or by + bh == rh
-        at_image_edge = ((bx == 0 and x0 == 0) or (by == 0 and y0 == 0)
-                         or (bx + bw == rw and x1 == width) or (by + bh == rh and y1 == height))
-        if touches_window and not at_image_edge:
+        touches = bx0[lab] == 0 or by0[lab] == 0 or bx1[lab] == rw - 1 or by1[lab] == rh - 1
+        edge = ((bx0[lab] == 0 and x0 == 0) or (by0[lab] == 0 and y0 == 0)
+                or (bx1[lab] == rw - 1 and x1 == width) or (by1[lab] == rh - 1 and y1 == height))
+        if touches and not edge:
             continue
-        blob = _weighted_centre(roi, weights, labels, label, (bx, by, bw, bh))
-        if blob is not None:
-            cx, cy, mass, contrast = blob
-            blobs.append(Blob(cx + x0, cy + y0, mass, contrast, bool(at_image_edge)))
-    return blobs
+        c = _weighted_centre_kernel(roi, weights, labels, lab, bx0[lab], by0[lab], bw, bh, margin,
+                                    near_off, ring_off, apart_off)
+        if c[2] <= 0.0:
+            continue
+        out[n, 0], out[n, 1], out[n, 2], out[n, 3] = c[0] + x0, c[1] + y0, c[2], c[3]
+        out[n, 4] = 1.0 if edge else 0.0
+        n += 1
+    return out[:n]
 
 
 def _offsets(size: int) -> np.ndarray:
@@ -130,16 +260,6 @@ def _offsets(size: int) -> np.ndarray:
 
 
 _NEAR, _RING, _APART = _offsets(5), _offsets(9), _offsets(3)
-
-
-def _weighted_centre(roi: np.ndarray, weights: np.ndarray, labels: np.ndarray, label: int,
-                     box: tuple[int, int, int, int]) -> tuple[float, float, float, float] | None:
-    """(x, y, alpha sum, contrast) of one component, in the coordinates of the window ``roi``."""
-    out = _weighted_centre_kernel(roi, weights.astype(np.float64), labels, label, box[0], box[1], box[2], box[3],
-                                  BLOB_MARGIN_PX, _NEAR, _RING, _APART)
-    if out[2] <= 0.0:
-        return None
-    return float(out[0]), float(out[1]), float(out[2]), float(out[3])
 
 
 @njit(cache=True, nogil=True)

@@ -12,13 +12,14 @@ in the whole frame (every ``reacquire_every`` frames) away from the markers stil
 """
 from __future__ import annotations
 
+import statistics
 from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from worker.vision.detect import Blob, HsvRange, find_blobs
+from worker.vision.detect import BLOB_MARGIN_PX, Blob, HsvRange, find_blobs
 from worker.vision.errors import ExtractionRequestError
 
 
@@ -54,11 +55,11 @@ class _State:
     samples: deque = field(default_factory=lambda: deque(maxlen=5))   # (step, x, y) of recent detections
     areas: deque = field(default_factory=lambda: deque(maxlen=15))    # areas of recent detections
     missed: int = 0
+    typical_area: float = 0.0    # the marker's area (px²) now: median of its recent detections
 
-    @property
-    def typical_area(self) -> float:
-        """The marker's area (px²) now: median of its recent detections."""
-        return float(np.median(self.areas))
+    def add_area(self, area: float) -> None:
+        self.areas.append(area)
+        self.typical_area = statistics.median(self.areas)
 
     @property
     def last(self) -> np.ndarray:
@@ -70,12 +71,18 @@ class _State:
 
     def prediction(self, step: int) -> np.ndarray:
         """Constant-velocity prediction (px) at ``step``: least-squares line through recent samples."""
-        s = np.asarray(self.samples, float)
-        if len(s) < 2:
-            return s[-1, 1:]
-        t = s[:, 0] - s[:, 0].mean()
-        velocity = (t @ (s[:, 1:] - s[:, 1:].mean(axis=0))) / (t @ t)
-        return s[-1, 1:] + velocity * (step - s[-1, 0])
+        samples = self.samples
+        last_t, last_x, last_y = samples[-1]
+        if len(samples) < 2:
+            return np.array([last_x, last_y])
+        n = len(samples)
+        mt = sum(s[0] for s in samples) / n
+        mx = sum(s[1] for s in samples) / n
+        my = sum(s[2] for s in samples) / n
+        stt = sum((s[0] - mt) ** 2 for s in samples)
+        vx = sum((s[0] - mt) * (s[1] - mx) for s in samples) / stt
+        vy = sum((s[0] - mt) * (s[2] - my) for s in samples) / stt
+        return np.array([last_x + vx * (step - last_t), last_y + vy * (step - last_t)])
 
 
 @dataclass
@@ -196,7 +203,7 @@ class Tracker:
         self.states = []
         for k, (spec, blob) in enumerate(zip(specs, seeds)):
             state = _State(spec, self.groups[k], deque(maxlen=settings.history))
-            state.areas.append(blob.area)
+            state.add_area(blob.area)
             if prior is not None and prior[k] is not None and np.all(np.isfinite(prior[k][1:])):
                 state.samples.append(prior[k])
             state.samples.append((0, blob.x, blob.y))
@@ -219,7 +226,7 @@ class Tracker:
         for k, state in enumerate(self.states):
             if np.isfinite(out.xy[k, 0]):
                 state.samples.append((self.step_index, out.xy[k, 0], out.xy[k, 1]))
-                state.areas.append(out.area[k])
+                state.add_area(float(out.area[k]))
                 state.missed = 0
             else:
                 state.missed += 1
@@ -239,7 +246,7 @@ class Tracker:
         blobs: list[Blob] = []
         for k, (px, py) in zip(tracked, predictions):
             state = self.states[k]
-            half = self._gate(state) + 2.0 * state.radius + 6.0
+            half = self._gate(state) + state.radius + BLOB_MARGIN_PX
             rect = (int(px - half), int(py - half), int(px + half) + 1, int(py + half) + 1)
             for b in find_blobs(frame, colour, rect, min_area_px=st.min_area_px, weights=self.weights[colour]):
                 if not any(abs(b.x - o.x) < 0.5 and abs(b.y - o.y) < 0.5 for o in blobs):
