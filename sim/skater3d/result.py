@@ -16,6 +16,18 @@ from .body3d import Body3D
 from .integrate import GRAVITY_M_S2, SkaterModel, Trajectory
 
 
+#: Lines of a stick figure of the skater, as pairs of named points (for animations).
+STICK_FIGURE: tuple[tuple[str, str], ...] = (
+    ("mid_hip", "mid_shoulder"), ("mid_shoulder", "vertex"), ("shoulder_left", "shoulder_right"),
+    ("hip_left", "hip_right"),
+    *((f"shoulder_{s}", f"elbow_{s}") for s in ("left", "right")),
+    *((f"elbow_{s}", f"hand_{s}") for s in ("left", "right")),
+    *((f"hip_{s}", f"knee_{s}") for s in ("left", "right")),
+    *((f"knee_{s}", f"ankle_{s}") for s in ("left", "right")),
+    *((f"heel_{s}", f"toe_{s}") for s in ("left", "right")),
+)
+
+
 @dataclass(frozen=True)
 class Skater3DResult:
     """A simulated skating jump (SI units; world axes x forward, y up, z right; t = 0 at take-off).
@@ -60,6 +72,10 @@ class Skater3DResult:
     rotations: float
     dt_s: float
     landed: bool
+
+    def stick_figure(self) -> np.ndarray:
+        """End points of the STICK_FIGURE lines at every sample: (m, lines, 2, 3), metres."""
+        return np.stack([np.stack([self.points[a], self.points[b]], 1) for a, b in STICK_FIGURE], 1)
 
     def as_contract(self) -> dict[str, Any]:
         """The result as JSON-ready lists, in the contract's shape (``GET /api/v1/simulations/{id}``).

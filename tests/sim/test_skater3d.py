@@ -419,6 +419,11 @@ def test_result_arrays_are_named_and_progress_reaches_one():
     assert set(r.joint_force_n) == {"shoulder_left", "shoulder_right", "elbow_left", "elbow_right", "hip_left",
                                     "hip_right", "knee_left", "knee_right"}
     assert seen == sorted(seen) and seen[-1] == 1.0
+    sticks = r.stick_figure()
+    assert sticks.shape == (n, 14, 2, 3)
+    # the stick figure is rigid where segments are: the forearm-with-hand keeps its length
+    fore = np.linalg.norm(r.points["hand_left"] - r.points["elbow_left"], axis=1)
+    np.testing.assert_allclose(fore, fore[0], rtol=1e-12)
     doc = json.loads(json.dumps(r.as_contract()))
     assert len(doc["t"]) == n and len(doc["com"]["vy"]) == n and len(doc["joints"]["elbow_left"]["fz"]) == n
     assert doc["metrics"]["revolutions"] == r.metrics["revolutions"] and doc["segments"]["trunk"]["qw"][0] == \
