@@ -421,8 +421,8 @@ def test_result_arrays_are_named_and_progress_reaches_one():
     assert seen == sorted(seen) and seen[-1] == 1.0
     sticks = r.stick_figure()
     assert sticks.shape == (n, 14, 2, 3)
-    # the stick figure is rigid where segments are: the forearm-with-hand keeps its length
-    fore = np.linalg.norm(r.points["hand_left"] - r.points["elbow_left"], axis=1)
+    # points of one rigid segment keep their distance (wrist and hand of the forearm)
+    fore = np.linalg.norm(r.points["hand_left"] - r.points["wrist_left"], axis=1)
     np.testing.assert_allclose(fore, fore[0], rtol=1e-12)
     doc = json.loads(json.dumps(r.as_contract()))
     assert len(doc["t"]) == n and len(doc["com"]["vy"]) == n and len(doc["joints"]["elbow_left"]["fz"]) == n
