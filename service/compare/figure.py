@@ -22,37 +22,41 @@ def _png(fig: Figure) -> bytes:
     return buf.getvalue()
 
 
-def comparison_png(curves: Sequence[Mapping[str, Any]], labels: Sequence[str]) -> bytes:
-    """CoM paths and joint angles of several results overlaid, take-off at t = 0 and x = 0.
+STYLES = ("-", "--", ":", "-.")
 
-    curves: :func:`sim.whatif.compare.aligned_curves` of each result; labels: one per result.
+
+def comparison_png(curves: Sequence[Mapping[str, Any]], labels: Sequence[str]) -> bytes:
+    """CoM paths (top) and joint angles (bottom) of several results overlaid, take-off at t = 0 and x = 0.
+
+    curves: :func:`sim.whatif.compare.aligned_curves` of each result; labels: one per result.  In
+    the joint-angle panel each joint has its colour and each result its line style.
     """
+    def arr(values):
+        return np.array([np.nan if v is None else v for v in values], float)
+
     joints: list[str] = []
     for c in curves:
         joints += [j for j in c["joint_angles_deg"] if j not in joints]
-    n_rows = 1 + (len(joints) + 1) // 2
-    fig = Figure(figsize=(8, 2.6 * n_rows))
-    ax = fig.add_subplot(n_rows, 1, 1)
-    for c, label in zip(curves, labels):
-        x, y = (np.array([np.nan if v is None else v for v in c[k]], float) for k in ("com_x", "com_y"))
-        ax.plot(x, y, label=label)
-    ax.axvline(0, c="grey", lw=0.8, ls=":")
-    ax.set_xlabel("CoM x from take-off (m)")
-    ax.set_ylabel("CoM height (m)")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    for k, joint in enumerate(joints):
-        ax = fig.add_subplot(n_rows, 2, 3 + k)
-        for c, label in zip(curves, labels):
-            if joint in c["joint_angles_deg"]:
-                t = np.array([np.nan if v is None else v for v in c["t"]], float)
-                a = np.array([np.nan if v is None else v for v in c["joint_angles_deg"][joint]], float)
-                ax.plot(t, a, label=label)
+    fig = Figure(figsize=(8, 7))
+    top, bottom = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2)
+    colours = {j: f"C{k % 10}" for k, j in enumerate(joints)}
+    for k, (c, label) in enumerate(zip(curves, labels)):
+        style = STYLES[k % len(STYLES)]
+        top.plot(arr(c["com_x"]), arr(c["com_y"]), style, color=f"C{k % 10}", label=label)
+        t = arr(c["t"])
+        for j, a in c["joint_angles_deg"].items():
+            bottom.plot(t, arr(a), style, color=colours[j], lw=1.2, label=j if k == 0 else None)
+    for ax in (top, bottom):
         ax.axvline(0, c="grey", lw=0.8, ls=":")
-        ax.set_title(f"{joint} angle (°)", fontsize=8)
-        ax.set_xlabel("t from take-off (s)", fontsize=8)
-        ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3)
-    fig.tight_layout()
+    top.set_xlabel("CoM x from take-off (m)")
+    top.set_ylabel("CoM height (m)")
+    top.legend(fontsize=8, loc="best")
+    bottom.set_xlabel("t from take-off (s)")
+    bottom.set_ylabel("joint angle (°)")
+    if joints:
+        bottom.legend(fontsize=7, ncol=min(6, len(joints)), loc="best",
+                      title=" / ".join(f"{STYLES[k % len(STYLES)]} {l}" for k, l in enumerate(labels)),
+                      title_fontsize=7)
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.97, bottom=0.08, hspace=0.3)
     return _png(fig)

@@ -2,7 +2,9 @@
 
 The simulated jump is drawn in colour, a second result (the baseline) as a grey ghost behind it,
 and filmed markers as dots (for checking a baseline against its film).  Frames are drawn with
-OpenCV at a fixed scale fitted to everything shown, in slow motion (``slowdown`` × real time).
+OpenCV at a fixed scale fitted to everything shown, in slow motion (``slowdown`` × real time), in
+the few colours of :data:`PALETTE` only (no anti-aliasing), so that the GIF needs no colour
+quantisation: each frame maps straight onto the palette.
 
 Video: the first encoder the installed OpenCV/FFmpeg offers among VP8 and VP9 in WebM, H.264 in
 MP4 (all play in browsers), else Motion-JPEG in AVI (plays in desktop players).
@@ -25,11 +27,15 @@ from sim.whatif.posture import result_points
 VIDEO_ENCODERS = (("VP80", "webm", "video/webm"), ("VP90", "webm", "video/webm"),
                   ("avc1", "mp4", "video/mp4"), ("MJPG", "avi", "video/x-msvideo"))
 
-COLOUR = (40, 90, 220)      # BGR: the simulated jump (near side)
+WHITE = (255, 255, 255)     # BGR
+COLOUR = (40, 90, 220)      # the simulated jump (near side)
 COLOUR_FAR = (140, 160, 235)
 GHOST = (190, 190, 190)
 MARKER = (30, 160, 30)
 INK = (40, 40, 40)
+#: Every colour a frame may hold (BGR), in GIF palette order.
+PALETTE = (WHITE, COLOUR, COLOUR_FAR, GHOST, MARKER, INK)
+LINE = cv2.LINE_8
 
 
 def _segment_polylines(body: Body) -> list[tuple[str, list[str]]]:
@@ -56,7 +62,7 @@ def _sampled(t: np.ndarray, paths: Mapping[str, np.ndarray], times: np.ndarray) 
 
 def stick_figure_frames(body: Body, result: Mapping, *, ghost: Mapping | None = None,
                         markers: Mapping[str, Mapping[str, Sequence]] | None = None,
-                        slowdown: float = 4.0, fps: float = 25.0, width: int = 640, height: int = 400,
+                        slowdown: float = 3.0, fps: float = 25.0, width: int = 480, height: int = 300,
                         title: str = "") -> list[np.ndarray]:
     """BGR frames (height, width, 3) of the jump ``result`` (contract shape) drawn as a stick figure.
 
@@ -90,7 +96,7 @@ def stick_figure_frames(body: Body, result: Mapping, *, ghost: Mapping | None = 
     frames = []
     for k, tk in enumerate(times):
         img = np.full((height, width, 3), 255, np.uint8)
-        cv2.line(img, px(np.array([lo[0], 0.0])), px(np.array([hi[0], 0.0])), INK, 1, cv2.LINE_AA)
+        cv2.line(img, px(np.array([lo[0], 0.0])), px(np.array([hi[0], 0.0])), INK, 1, LINE)
         for paths, is_ghost in layers:
             for seg, names in lines:
                 pts = [paths[n][k] for n in names if n in paths]
@@ -98,15 +104,15 @@ def stick_figure_frames(body: Body, result: Mapping, *, ghost: Mapping | None = 
                     continue
                 colour = GHOST if is_ghost else (COLOUR_FAR if seg.endswith("_far") else COLOUR)
                 cv2.polylines(img, [np.array([px(p) for p in pts], np.int32)], False, colour,
-                              2 if is_ghost else 3, cv2.LINE_AA)
+                              2 if is_ghost else 3, LINE)
             if "head" in paths and np.isfinite(paths["head"][k]).all():
                 cv2.circle(img, px(paths["head"][k]), max(3, int(0.09 * scale)),
-                           GHOST if is_ghost else COLOUR, 2, cv2.LINE_AA)
+                           GHOST if is_ghost else COLOUR, 2, LINE)
         for d in dots.values():
             if np.isfinite(d[k]).all():
-                cv2.circle(img, px(d[k]), 4, MARKER, -1, cv2.LINE_AA)
+                cv2.circle(img, px(d[k]), 4, MARKER, -1, LINE)
         label = f"{title}  t = {tk:.3f} s" if title else f"t = {tk:.3f} s"
-        cv2.putText(img, label, (10, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.55, INK, 1, cv2.LINE_AA)
+        cv2.putText(img, label, (10, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.55, INK, 1, LINE)
         frames.append(img)
     return frames
 
@@ -129,12 +135,23 @@ def encode_video(frames: Sequence[np.ndarray], fps: float = 25.0) -> tuple[bytes
     raise RuntimeError("no video encoder available in this OpenCV build (tried VP8, VP9, H.264, MJPG)")
 
 
-def encode_gif(frames: Sequence[np.ndarray], fps: float = 25.0, max_width: int = 480) -> bytes:
-    """The frames as a looping animated GIF (scaled down to ``max_width`` pixels)."""
-    h, w = frames[0].shape[:2]
-    size = (w, h) if w <= max_width else (max_width, int(round(h * max_width / w)))
-    images = [Image.fromarray(cv2.cvtColor(f, cv2.COLOR_BGR2RGB)).resize(size, Image.LANCZOS)
-              .quantize(colors=64, method=Image.Quantize.MEDIANCUT) for f in frames]
+def _palette_indices(frame: np.ndarray) -> np.ndarray:
+    """Each pixel's index in :data:`PALETTE` (the frames hold no other colour)."""
+    key = (frame[..., 0].astype(np.int32) << 16) | (frame[..., 1].astype(np.int32) << 8) | frame[..., 2]
+    codes = np.array([(b << 16) | (g << 8) | r for b, g, r in PALETTE])
+    order = np.argsort(codes)
+    pos = np.clip(np.searchsorted(codes[order], key), 0, len(codes) - 1)
+    return order[pos].astype(np.uint8)
+
+
+def encode_gif(frames: Sequence[np.ndarray], fps: float = 25.0) -> bytes:
+    """The frames (drawn in :data:`PALETTE`) as a looping animated GIF."""
+    flat = [c for b, g, r in PALETTE for c in (r, g, b)]
+    images = []
+    for f in frames:
+        im = Image.frombytes("P", (f.shape[1], f.shape[0]), _palette_indices(f).tobytes())
+        im.putpalette(flat)
+        images.append(im)
     buf = io.BytesIO()
     images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], loop=0,
                    duration=int(round(1000 / fps)), optimize=False)
