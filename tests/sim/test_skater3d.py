@@ -419,6 +419,9 @@ def test_result_arrays_are_named_and_progress_reaches_one():
     assert set(r.joint_force_n) == {"shoulder_left", "shoulder_right", "elbow_left", "elbow_right", "hip_left",
                                     "hip_right", "knee_left", "knee_right"}
     assert seen == sorted(seen) and seen[-1] == 1.0
+    # the kernel's every-step peak of the whole-body spin brackets the sampled series' peak
+    sampled = np.abs(r.spin_rate_rev_s).max()
+    assert sampled <= r.metrics["peak_spin_rate_rev_s"] * (1 + 1e-12) <= sampled * 1.01
     sticks = r.stick_figure()
     assert sticks.shape == (n, 14, 2, 3)
     # points of one rigid segment keep their distance (wrist and hand of the forearm)
