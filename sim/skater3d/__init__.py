@@ -61,10 +61,10 @@ def simulate_jump(body: Body3D, jump_type: str, rotations: float | None = None,
     baseline_L: the baseline's take-off angular momentum, when already planned (batches).
     """
     rotations = validate_jump(jump_type, rotations)
-    to = takeoff(body, jump_type, rotations, variations, baseline_L)
-    model = skater_model(body, to.q_open, to.q_tight)
     if duration_s is not None and not (0 < duration_s <= MAX_DURATION_S):
         raise ValueError(f"duration_s must be within 0 to {MAX_DURATION_S:g} s, got {duration_s}")
+    to = takeoff(body, jump_type, rotations, variations, baseline_L)
+    model = skater_model(body, to.q_open, to.q_tight)
     tr = integrate_flight(model, to.state, to.sched, duration_s=duration_s or MAX_DURATION_S, output_hz=output_hz,
                    scheme=scheme, progress=progress, expected_s=2.0 * to.velocity_m_s[1] / GRAVITY_M_S2)
     wb = whole_body(model, tr)

@@ -387,6 +387,15 @@ def test_bad_jumps_are_refused(jump_type, rotations, match):
         validate_variations(jump_type, rotations, {})
 
 
+def test_a_short_duration_stops_before_landing_without_landing_metrics():
+    r = skater_jump(**ATHLETE, jump_type="loop", rotations=2, duration_s=0.2)
+    assert not r.landed and r.t[-1] == pytest.approx(0.2)
+    assert r.metrics["revolutions"] is None and r.metrics["flight_time_s"] is None
+    assert r.metrics["jump_height_m"] > 0 and r.metrics["peak_spin_rate_rev_s"] > 1.0
+    with pytest.raises(ValueError, match="duration_s must be within 0 to 3 s"):
+        skater_jump(**ATHLETE, jump_type="loop", rotations=2, duration_s=-1)
+
+
 def test_neutral_variations_give_the_baseline_bit_for_bit():
     base = skater_jump(**ATHLETE, jump_type="flip", rotations=2)
     same = skater_jump(**ATHLETE, jump_type="flip", rotations=2, variations=variation_defaults("flip", 2))
