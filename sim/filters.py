@@ -92,25 +92,48 @@ def residual_cutoff(x: np.ndarray, fs: float, order: int = DEFAULT_ORDER,
     signal's band R falls along a straight line whose intercept a at f = 0 estimates the RMS of
     the noise; the chosen cut-off is the lowest f with R(f) ≤ a: there, the signal distortion let
     through equals the noise left in.
-    x: (n,) or (n, k) samples, gaps as NaN (samples of stretches too short to filter are ignored).
+
+    R(f) is computed in the frequency domain (Parseval): each signal, less the straight line
+    through its end points, is taken apart by a sine transform (the odd extension about both ends
+    that filtfilt's padding also makes), and its spectrum weighted by
+    1 - |H|², the forward-backward filter's exact response (bilinear Butterworth), for every trial
+    f at once.  That is the residual of filtering without the filter's start-up at the ends.
+    x: (n,) or (n, k) samples; a signal with gaps is judged on its longest stretch without one.
     f_max_hz: top of the trial range (default: a quarter of the sampling rate, at most 60 Hz).
     """
+    from scipy.fft import dst
+
     x = np.asarray(x, dtype=float)
     flat = x.reshape(x.shape[0], -1)
     nyq = fs / 2
     f_top = min(f_max_hz or min(fs / 4, 60.0), 0.95 * nyq)
-    f_low = np.arange(1.0, min(f_top * 0.5, 30.0) + 1e-9, 0.5)
-    f_tail = np.linspace(f_top * 0.5, f_top, 8)
-    freqs = np.unique(np.concatenate([f_low, f_tail]))
-    res = np.empty((freqs.size, flat.shape[1]))
-    for i, f in enumerate(freqs):
-        d = lowpass(flat, fs, f, order) - flat
-        res[i] = np.sqrt(np.nanmean(d ** 2, axis=0))
-    tail = freqs >= f_top * 0.5
-    coef = np.polyfit(freqs[tail], res[tail], 1)  # (2, k): slope, intercept
-    noise = np.maximum(coef[1], 0.0)
-    per = np.empty(flat.shape[1])
+    freqs = np.unique(np.concatenate([np.arange(1.0, min(f_top * 0.5, 30.0) + 1e-9, 0.25),
+                                      np.linspace(f_top * 0.5, f_top, 12)]))
+    res = np.full((freqs.size, flat.shape[1]), np.nan)
+    stretches: dict[tuple[int, int], list[int]] = {}  # columns judged on the same stretch go together
     for j in range(flat.shape[1]):
+        runs = finite_runs(np.isfinite(flat[:, j]))
+        if runs:
+            a, b = max(runs, key=lambda r: r[1] - r[0])
+            if b - a >= min_run_samples(order):
+                stretches.setdefault((a, b), []).append(j)
+    for (a, b), cols in stretches.items():
+        seg = flat[a:b, cols]
+        m = b - a
+        seg = seg - np.linspace(seg[0], seg[-1], m)
+        power = dst(seg[1:-1], type=1, norm="ortho", axis=0) ** 2  # odd about both ends, as filtfilt pads
+        w = np.tan(np.pi * np.minimum(np.arange(1, m - 1) * fs / (2 * (m - 1)), 0.999 * nyq) / fs)
+        h2 = 1.0 / (1.0 + (w[None, :] / np.tan(np.pi * freqs[:, None] / fs)) ** (2 * order))  # one pass
+        res[:, cols] = np.sqrt(((1.0 - h2) ** 2 @ power) / m)
+    ok = np.isfinite(res).all(axis=0)
+    if not ok.any():
+        raise ValueError("residual analysis needs at least one signal long enough to filter")
+    tail = freqs >= f_top * 0.5
+    coef = np.full((2, flat.shape[1]), np.nan)
+    coef[:, ok] = np.polyfit(freqs[tail], res[tail][:, ok], 1)  # slope, intercept
+    noise = np.maximum(coef[1], 0.0)
+    per = np.full(flat.shape[1], np.nan)
+    for j in np.flatnonzero(ok):
         below = np.flatnonzero(res[:, j] <= noise[j])
         if below.size == 0:
             per[j] = freqs[-1]
@@ -120,10 +143,7 @@ def residual_cutoff(x: np.ndarray, fs: float, order: int = DEFAULT_ORDER,
             i = below[0]
             f0, f1, r0, r1 = freqs[i - 1], freqs[i], res[i - 1, j], res[i, j]
             per[j] = f0 + (r0 - noise[j]) * (f1 - f0) / (r0 - r1) if r0 != r1 else f1
-    ok = np.isfinite(per)
-    if not ok.any():
-        raise ValueError("residual analysis needs at least one signal long enough to filter")
-    return ResidualAnalysis(float(np.median(per[ok])), per, freqs, res, noise)
+    return ResidualAnalysis(float(np.nanmedian(per)), per, freqs, res, noise)
 
 
 def first_derivative(x: np.ndarray, dt: float) -> np.ndarray:
