@@ -7,10 +7,11 @@ import logging
 from contextlib import asynccontextmanager
 
 from fastapi import APIRouter, FastAPI
+from sqlalchemy import text
 
 from service.auth import ensure_admin_key
 from service.config import Settings, get_settings
-from service.db import make_engine, session_factory
+from service.db import make_engine, read_only_sessions, session_factory
 from service.errors import install_error_handlers
 from service.storage import storage_from_settings
 
@@ -52,9 +53,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.engine = engine
     app.state.storage = storage_from_settings(settings)
-    app.state.session_factory = session_factory(
-        engine, info={"storage": app.state.storage, "job_max_attempts": settings.job_max_attempts}
-    )
+    info = {"storage": app.state.storage, "job_max_attempts": settings.job_max_attempts}
+    app.state.session_factory = session_factory(engine, info=info)
+    app.state.read_session_factory = read_only_sessions(engine, info=info)
     app.state.admin_key = admin_key
     install_error_handlers(app)
 
@@ -65,8 +66,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @app.get("/healthz", tags=["meta"], summary="Liveness: the API answers and reaches its database")
     def healthz() -> dict:
-        with engine.connect() as conn:
-            conn.exec_driver_sql("SELECT 1")
+        with app.state.read_session_factory() as session:
+            session.execute(text("SELECT 1"))
         return {"status": "ok"}
 
     return app

@@ -22,6 +22,8 @@ def make_engine(url: str, **kwargs) -> Engine:
     """An engine for ``url``; SQLite connections get the pragmas described in the module docstring."""
     if not url.startswith("sqlite"):
         return create_engine(url, pool_pre_ping=True, **kwargs)
+    kwargs.setdefault("pool_size", 20)  # readers run side by side in WAL mode
+    kwargs.setdefault("max_overflow", 20)
     engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000}, **kwargs)
 
     @event.listens_for(engine, "connect")
@@ -50,17 +52,23 @@ def session_factory(engine: Engine, info: dict | None = None) -> sessionmaker[Se
     return sessionmaker(engine, expire_on_commit=False, info=info or {})
 
 
-def read_only_sessions(engine: Engine) -> sessionmaker[Session]:
+def read_only_sessions(engine: Engine, info: dict | None = None) -> sessionmaker[Session]:
     """Sessions for reading only; on SQLite they never hold the write lock."""
-    return sessionmaker(engine.execution_options(sqlite_begin="DEFERRED"), expire_on_commit=False)
+    return sessionmaker(engine.execution_options(sqlite_begin="DEFERRED"), expire_on_commit=False, info=info or {})
+
+
+READ_METHODS = ("GET", "HEAD", "OPTIONS")
 
 
 def get_session(request: Request) -> Iterator[Session]:
     """FastAPI dependency: one transaction per request, committed when the endpoint returns.
 
-    Use it as ``SessionDep`` so the commit happens before the response is sent.
+    GET requests get a read-only transaction (on SQLite it takes no write lock, so readers never
+    queue behind writers): a GET handler must not write. Use it as ``SessionDep`` so the commit
+    happens before the response is sent.
     """
-    factory: sessionmaker[Session] = request.app.state.session_factory
+    state = request.app.state
+    factory: sessionmaker[Session] = state.read_session_factory if request.method in READ_METHODS else state.session_factory
     with factory.begin() as session:
         yield session
 

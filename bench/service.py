@@ -1,0 +1,321 @@
+"""Service benchmarks: queue throughput, clip upload, job-status latency. Figures are printed.
+
+    .venv/bin/python bench/service.py                 # everything (about 3 minutes)
+    .venv/bin/python bench/service.py --only queue    # or upload / latency
+
+- queue:   no-op jobs per second with 1, 2 and 4 worker processes, on SQLite and PostgreSQL
+           (ratio against 1 worker on the same database).
+- upload:  a 500 MB clip through PUT /api/v1/jumps/{id}/clip of a real `jumplab api` process:
+           MB/s (ratio against a plain file copy on the same disk) and the API's peak memory.
+- latency: p50/p99 of GET /api/v1/jobs/{id} under 50 concurrent clients (against GET /healthz).
+
+PostgreSQL comes from JUMPLAB_TEST_POSTGRES_URL (default postgres@127.0.0.1:5432); a scratch
+database is created and dropped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import uuid
+from contextlib import contextmanager
+from pathlib import Path
+
+import httpx
+import numpy as np
+from sqlalchemy import func, select, text
+from sqlalchemy.engine import make_url
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from service.config import Settings  # noqa: E402
+from service.db import make_engine, read_only_sessions, session_factory  # noqa: E402
+from service.jobs.service import enqueue  # noqa: E402
+from service.migrate import upgrade  # noqa: E402
+from service.models import Club, Job  # noqa: E402
+
+PG_SERVER_URL = os.environ.get("JUMPLAB_TEST_POSTGRES_URL", "postgresql+psycopg://postgres@127.0.0.1:5432/postgres")
+ADMIN_KEY = "bench-admin-key"
+
+
+@contextmanager
+def database(kind: str, workdir: Path):
+    """URL of a fresh migrated database of ``kind`` (sqlite or postgresql)."""
+    if kind == "sqlite":
+        path = workdir / f"bench-{uuid.uuid4().hex[:6]}.db"
+        url = f"sqlite:///{path}"
+        upgrade(url)
+        yield url
+        return
+    server = make_engine(PG_SERVER_URL, isolation_level="AUTOCOMMIT")
+    name = f"jumplab_bench_{uuid.uuid4().hex[:8]}"
+    with server.connect() as conn:
+        conn.execute(text(f'CREATE DATABASE "{name}"'))
+    url = make_url(PG_SERVER_URL).set(database=name).render_as_string(hide_password=False)
+    try:
+        upgrade(url)
+        yield url
+    finally:
+        with server.connect() as conn:
+            conn.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
+        server.dispose()
+
+
+def bench_settings(url: str, workdir: Path, **extra) -> Settings:
+    return Settings(
+        database_url=url,
+        data_dir=workdir / "data",
+        storage_url=(workdir / "storage").as_uri(),
+        admin_key=ADMIN_KEY,
+        worker_poll_s=0.05,
+        job_lease_s=10,
+        **extra,
+    )
+
+
+# --- queue throughput -------------------------------------------------------------------------
+
+
+def _count_done(factory) -> int:
+    with factory() as s:
+        return s.scalar(select(func.count()).select_from(Job).where(Job.status == "succeeded")) or 0
+
+
+def queue_throughput(kind: str, workers: int, jobs: int, workdir: Path) -> float:
+    """No-op jobs per second with ``workers`` processes already warm."""
+    from worker.runner import start_workers, stop_workers
+
+    with database(kind, workdir) as url:
+        settings = bench_settings(url, workdir)
+        engine = make_engine(url)
+        factory = session_factory(engine)
+        reads = read_only_sessions(engine)
+        with factory.begin() as s:
+            club = Club(name="bench", api_key_hash=uuid.uuid4().hex * 2, api_key_prefix="b")
+            s.add(club)
+            s.flush()
+            club_id = club.id
+            for _ in range(workers):  # warm-up: each worker starts its job process
+                enqueue(s, club_id=club_id, kind="noop", payload={"sleep_s": 0.2})
+        processes = start_workers(settings, workers)
+        try:
+            while _count_done(reads) < workers:
+                time.sleep(0.05)
+            with factory.begin() as s:
+                for _ in range(jobs):
+                    enqueue(s, club_id=club_id, kind="noop", payload={})
+            start = time.perf_counter()
+            while _count_done(reads) < workers + jobs:
+                time.sleep(0.01)
+            elapsed = time.perf_counter() - start
+        finally:
+            stop_workers(processes, 10)
+            engine.dispose()
+    return jobs / elapsed
+
+
+def run_queue(workdir: Path, jobs: int) -> None:
+    print(f"\n== Queue throughput: {jobs} no-op jobs, workers already warm ==")
+    print(f"{'database':<11} {'workers':>7} {'jobs/s':>9} {'vs 1 worker':>12}")
+    for kind in ("sqlite", "postgresql"):
+        base = None
+        for workers in (1, 2, 4):
+            rate = queue_throughput(kind, workers, jobs, workdir)
+            base = base or rate
+            print(f"{kind:<11} {workers:>7} {rate:>9.1f} {rate / base:>11.2f}x", flush=True)
+
+
+# --- a real API process -----------------------------------------------------------------------
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextmanager
+def api_process(settings: Settings):
+    """`jumplab api` in a subprocess; yields (base_url, pid)."""
+    port = _free_port()
+    env = {k: v for k, v in os.environ.items() if not k.startswith("JUMPLAB_")}
+    env.update(
+        JUMPLAB_DATABASE_URL=settings.database_url,
+        JUMPLAB_DATA_DIR=str(settings.data_dir),
+        JUMPLAB_STORAGE_URL=settings.storage_url,
+        JUMPLAB_ADMIN_KEY=ADMIN_KEY,
+        JUMPLAB_MAX_UPLOAD_BYTES=str(settings.max_upload_bytes),
+    )
+    process = subprocess.Popen(
+        [sys.executable, "-m", "service.cli", "api", "--port", str(port)],
+        env=env,
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    base = f"http://127.0.0.1:{port}"
+    try:
+        for _ in range(200):
+            try:
+                if httpx.get(f"{base}/healthz", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.1)
+        yield base, process.pid
+    finally:
+        process.terminate()
+        process.wait(10)
+
+
+def club_with_jump(base: str) -> tuple[dict, int]:
+    admin = {"Authorization": f"Bearer {ADMIN_KEY}"}
+    key = httpx.post(f"{base}/api/v1/clubs", json={"name": "bench"}, headers=admin).json()["api_key"]
+    headers = {"Authorization": f"Bearer {key}"}
+    athlete = httpx.post(
+        f"{base}/api/v1/athletes",
+        json={"name": "b", "discipline": "long_jump", "sex": "male", "height_m": 1.8, "mass_kg": 75},
+        headers=headers,
+    ).json()
+    jump = httpx.post(f"{base}/api/v1/jumps", json={"athlete_id": athlete["id"], "jump_type": "long_jump"}, headers=headers).json()
+    return headers, jump["id"]
+
+
+def memory_kib(pid: int) -> tuple[int, int]:
+    """(current RSS, peak RSS) of a process in KiB, from /proc."""
+    fields = dict(line.split(":", 1) for line in Path(f"/proc/{pid}/status").read_text().splitlines() if ":" in line)
+    return int(fields["VmRSS"].split()[0]), int(fields["VmHWM"].split()[0])
+
+
+# --- upload -----------------------------------------------------------------------------------
+
+
+def write_big_clip(path: Path, megabytes: int) -> None:
+    """An 800x600 MJPG AVI of about ``megabytes`` MB (noise frames compress poorly)."""
+    import cv2
+
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 30, (800, 600))
+    rng = np.random.default_rng(0)
+    frames = [rng.integers(0, 256, (600, 800, 3), dtype=np.uint8) for _ in range(8)]
+    written = 0
+    while not path.exists() or path.stat().st_size < megabytes * 1e6:
+        for _ in range(20):
+            writer.write(frames[written % len(frames)])
+            written += 1
+    writer.release()
+
+
+def run_upload(workdir: Path, megabytes: int) -> None:
+    print(f"\n== Upload of a {megabytes} MB clip (SQLite, local storage) ==")
+    clip = workdir / "big.avi"
+    write_big_clip(clip, megabytes)
+    size = clip.stat().st_size
+    start = time.perf_counter()
+    shutil.copyfile(clip, workdir / "copy.avi")
+    copy_s = time.perf_counter() - start
+    (workdir / "copy.avi").unlink()
+
+    with database("sqlite", workdir) as url:
+        settings = bench_settings(url, workdir, max_upload_bytes=4 * 2**30)
+        with api_process(settings) as (base, pid):
+            headers, jump_id = club_with_jump(base)
+            rss_before, _ = memory_kib(pid)
+
+            def body():
+                with open(clip, "rb") as f:
+                    while chunk := f.read(1 << 20):
+                        yield chunk
+
+            start = time.perf_counter()
+            response = httpx.put(
+                f"{base}/api/v1/jumps/{jump_id}/clip",
+                content=body(),
+                headers={**headers, "Content-Type": "video/x-msvideo", "Content-Length": str(size)},
+                timeout=600,
+            )
+            upload_s = time.perf_counter() - start
+            assert response.status_code == 201, response.text
+            _, peak = memory_kib(pid)
+    clip.unlink()
+    mb = size / 1e6
+    print(f"clip size             {mb:9.1f} MB ({response.json()['frames']} frames 800x600)")
+    print(f"upload (PUT .../clip) {mb / upload_s:9.1f} MB/s   ({upload_s:.2f} s, incl. sha256 and OpenCV probe)")
+    print(f"baseline: file copy   {mb / copy_s:9.1f} MB/s   -> upload runs at {copy_s / upload_s:.2f}x copy speed")
+    print(f"API RSS before upload {rss_before / 1024:9.1f} MiB")
+    print(f"API peak RSS          {peak / 1024:9.1f} MiB   (grew {(peak - rss_before) / 1024:.1f} MiB for a {mb:.0f} MB body)")
+
+
+# --- latency ----------------------------------------------------------------------------------
+
+
+async def _hammer(url: str, headers: dict, clients: int, requests_each: int) -> list[float]:
+    timings: list[float] = []
+    limits = httpx.Limits(max_connections=clients, max_keepalive_connections=clients)
+    async with httpx.AsyncClient(limits=limits, timeout=30) as client:
+
+        async def one_client():
+            for _ in range(requests_each):
+                start = time.perf_counter()
+                response = await client.get(url, headers=headers)
+                timings.append(time.perf_counter() - start)
+                assert response.status_code == 200, response.text
+
+        await asyncio.gather(*(one_client() for _ in range(clients)))
+    return timings
+
+
+def _pct(values: list[float], q: float) -> float:
+    return float(np.percentile(values, q)) * 1000
+
+
+def run_latency(workdir: Path, clients: int, requests_each: int) -> None:
+    print(f"\n== GET /api/v1/jobs/{{id}}: {clients} concurrent clients x {requests_each} requests, one API process ==")
+    print(f"{'database':<11} {'endpoint':<18} {'p50 ms':>8} {'p99 ms':>8} {'req/s':>8}")
+    for kind in ("sqlite", "postgresql"):
+        with database(kind, workdir) as url:
+            settings = bench_settings(url, workdir)
+            engine = make_engine(url)
+            with api_process(settings) as (base, _pid):
+                headers, _ = club_with_jump(base)
+                club_id = httpx.get(f"{base}/api/v1/club", headers=headers).json()["id"]
+                with session_factory(engine).begin() as s:
+                    job_id = enqueue(s, club_id=club_id, kind="noop", payload={}).id
+                for name, path, hdrs in (("/healthz (base)", "/healthz", {}), ("/jobs/{id}", f"/api/v1/jobs/{job_id}", headers)):
+                    asyncio.run(_hammer(base + path, hdrs, clients, 5))  # warm-up
+                    start = time.perf_counter()
+                    timings = asyncio.run(_hammer(base + path, hdrs, clients, requests_each))
+                    rate = len(timings) / (time.perf_counter() - start)
+                    print(f"{kind:<11} {name:<18} {_pct(timings, 50):8.1f} {_pct(timings, 99):8.1f} {rate:8.0f}", flush=True)
+            engine.dispose()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--only", choices=["queue", "upload", "latency"])
+    parser.add_argument("--jobs", type=int, default=400)
+    parser.add_argument("--upload-mb", type=int, default=500)
+    parser.add_argument("--clients", type=int, default=50)
+    parser.add_argument("--requests", type=int, default=40, help="requests per client")
+    args = parser.parse_args()
+    workdir = Path(tempfile.mkdtemp(prefix="jumplab-bench-"))
+    print(f"JumpLab service benchmark on {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}")
+    try:
+        if args.only in (None, "queue"):
+            run_queue(workdir, args.jobs)
+        if args.only in (None, "upload"):
+            run_upload(workdir, args.upload_mb)
+        if args.only in (None, "latency"):
+            run_latency(workdir, args.clients, args.requests)
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
