@@ -237,8 +237,12 @@ class MarkerSet:
 
 
 def _list(a: np.ndarray, decimals: int = 6) -> list:
+    """JSON list of floats rounded to ``decimals``, ``None`` (null) where not finite."""
     a = np.round(np.asarray(a, dtype=float), decimals)
-    return np.where(np.isfinite(a), a, None).tolist()
+    out = a.tolist()
+    for i in np.flatnonzero(~np.isfinite(a)):
+        out[i] = None
+    return out
 
 
 @dataclass
