@@ -54,7 +54,8 @@ def skater3d_api():
         module = importlib.import_module("sim.skater3d")
     except ImportError:
         return None
-    ok = all(hasattr(module, name) for name in ("skater_jump", "skater_jump_batch", "validate_variations"))
+    ok = all(hasattr(module, name) for name in ("skater_jump", "skater_jump_batch", "validate_variations",
+                                                "MAX_DURATION_S"))
     return module if ok else None
 
 
@@ -163,6 +164,9 @@ def create_simulation(session: Session, *, club_id: int, req: SimulationCreate) 
                        "service yet; use hominoid6 or segments12 with the skating_jump template.")
     analysis_id = _check_source(session, club_id, athlete, req)
     if skater3d is not None:
+        if req.duration_s > skater3d.MAX_DURATION_S:
+            raise _invalid(f"duration_s: the 3-D skater simulates at most {skater3d.MAX_DURATION_S:g} s from take-off "
+                           f"(it stops at the landing); got {req.duration_s:g} s.")
         jump_type, rotations = skater3d_jump(session, club_id, req)
         try:
             skater3d.validate_variations(jump_type, rotations, {})

@@ -180,3 +180,24 @@ def test_compare_jumps_and_simulations(app, client, club, other_club, athlete, j
     _, other = other_club
     assert client.get(f"/api/v1/compare?simulations={ids[0]},{ids[1]}", headers=other).status_code == 404
     assert client.get(f"/api/v1/simulations/{ids[0]}", headers=other).status_code == 404
+
+
+def test_skater3d_requests_go_to_the_3d_skater(client, club, drain):
+    _, headers = club
+    skater = client.post("/api/v1/athletes", headers=headers, json={
+        "name": "Ina Axel", "discipline": "figure_skating", "sex": "female", "height_m": 1.60, "mass_kg": 50.0}).json()
+    base = {"model": "skater3d", "athlete_id": skater["id"], "template": "axel", "rotations": 1.5,
+            "duration_s": 2.0, "output_rate_hz": 100.0}
+    bad = post(client, headers, {**base, "variations": {"thrust_scale": {"knee": 1.1}}})
+    assert bad.status_code == 422 and "thrust_scale" in bad.text
+    assert post(client, headers, {**base, "variations": {"pull_in_tightness": 1.5}}).status_code == 422
+    assert post(client, headers, {**base, "duration_s": 4.0}).status_code == 422
+    assert post(client, headers, {**base, "template": "long_jump"}).status_code == 422
+    r = post(client, headers, {**base, "variations": {"pull_in_tightness": 1.0}})
+    assert r.status_code == 202, r.text
+    drain()
+    res = finished(client, headers, r.json()["id"])["result"]
+    assert res["model"] == "skater3d"
+    # pulling the arms in tighter spins faster: more revolutions in the same flight
+    assert res["metrics"]["revolutions"] > res["baseline_metrics"]["revolutions"]
+    assert res["differences"]["revolutions"] > 0

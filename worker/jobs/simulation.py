@@ -274,7 +274,6 @@ def _result_2d(ctx: JobContext, p: Prepared) -> tuple[dict, dict, list[str], Sim
     result = variant.to_contract()
     result.update(extra)
     warnings = []
-    source = p.film if p.film is not None else None
     rep = reproduction(p.baseline, base)
     if not rep["within_tolerance"]:
         warnings.append(f"The baseline follows its source within {100 * rep['com_max_error_m']:.1f} cm (CoM) and "
@@ -291,7 +290,7 @@ def _result_2d(ctx: JobContext, p: Prepared) -> tuple[dict, dict, list[str], Sim
         differences=metric_differences(base.metrics, variant.metrics), joint_loads=loads,
         baseline={"source": p.baseline.source, "t_start": p.baseline.t_start, "takeoff_s": list(p.baseline.takeoff_s),
                   "support_leg": p.baseline.stance or "near", "reproduction": rep,
-                  "reproduced": "the filmed jump's analysis" if source is None else "the template's own simulated jump"})
+                  "reproduced": "the template's own simulated jump" if p.film is not None else "the filmed jump's analysis"})
     return result, base.metrics, warnings, variant, base
 
 
@@ -386,6 +385,8 @@ def run(ctx: JobContext) -> dict:
             pictures = _pictures(ctx, p, result, variant, base)
     except SimulationError as e:
         raise JobError("simulation_exploded", f"{e}.") from None
+    except ValueError as e:       # input the request checks could not see (e.g. the 3-D skater's own limits)
+        raise JobError("invalid_simulation", f"{e}.") from None
     ctx.progress(0.97, "storing the result")
     data_key = f"{p.prefix}/result.json"
     ctx.storage.put_bytes(data_key, json.dumps(result, allow_nan=False).encode())
