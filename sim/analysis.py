@@ -205,6 +205,10 @@ class MarkerSet:
             if t_ref is None:
                 t_ref = m.get("t")
             xy[model_name] = np.stack([x, y], axis=1)
+        if not any(np.isfinite(v).any() for v in xy.values()):
+            pixels = any(any(v is not None for v in m.get("x_px") or []) for m in data["markers"].values())
+            raise AnalysisInputError("the marker set has no positions in metres" + (
+                " (only pixels): give it a calibration" if pixels else ""), "markers")
         n = {v.shape[0] for v in xy.values()}
         if len(n) != 1:
             raise AnalysisInputError("the markers have different numbers of frames", "markers")

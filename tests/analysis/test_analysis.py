@@ -166,3 +166,14 @@ def test_required_markers():
     assert required_markers({"model": "hominoid6"}) == ["hip", "shoulder", "knee", "ankle", "toe", "elbow", "wrist"]
     assert "neck" not in required_markers({"model": "segments12"})
     assert "head" in required_markers({"model": "segments12"})
+
+
+def test_marker_set_in_pixels_only_asks_for_a_calibration(seg12):
+    _, sj, noisy = seg12
+    data = contract_markers(sj.t, noisy, 500.0)
+    for m in data["markers"].values():
+        m["x_px"], m["y_px"] = m["x_m"], m["y_m"]
+        m["x_m"] = [None] * len(m["x_m"])
+        m["y_m"] = [None] * len(m["y_m"])
+    with pytest.raises(AnalysisInputError, match="calibration"):
+        analyse_markers(data, ATHLETE, {"model": "hominoid6"})

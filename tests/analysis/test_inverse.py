@@ -1,0 +1,48 @@
+"""Newton-Euler against closed-form answers."""
+import numpy as np
+import pytest
+
+from sim.analysis import MarkerSet, analyse_markers
+from sim.inverse import joint_powers
+
+
+def pendulum(fs=1000.0, seconds=1.0, length=0.5, mass=3.0, inertia=0.07, c=0.4):
+    """A rod swung about a fixed pivot (its proximal marker) by θ(t) = -π/2 + 0.8 sin(2π t)."""
+    t = np.arange(int(seconds * fs) + 1) / fs
+    th = -np.pi / 2 + 0.8 * np.sin(2 * np.pi * t)
+    om = 0.8 * 2 * np.pi * np.cos(2 * np.pi * t)
+    al = -0.8 * (2 * np.pi) ** 2 * np.sin(2 * np.pi * t)
+    pivot = np.zeros((t.size, 2))
+    tip = np.stack([length * np.cos(th), length * np.sin(th)], 1)
+    chain = {"segments": [{"name": "rod", "proximal": "pivot", "distal": "tip", "mass_kg": mass,
+                           "com_from_proximal": c, "inertia_kg_m2": inertia}]}
+    return t, {"pivot": pivot, "tip": tip}, chain, th, om, al
+
+
+def test_pendulum_pivot_moment_and_force():
+    t, markers, chain, th, om, al = pendulum()
+    res = analyse_markers(MarkerSet.from_arrays(t, markers), None,
+                          {"model": chain, "filter": {"cutoff_hz": 100.0}})
+    f, m = res.joint("pivot")
+    r, mass, inertia, g = 0.4 * 0.5, 3.0, 0.07, 9.81
+    # moment about the pivot: (I + m r²) α = M + (gravity's moment) = M - m g r cos θ
+    expect_m = (inertia + mass * r ** 2) * al + mass * g * r * np.cos(th)
+    # force: m a_com - m g, a_com = r (α J e - ω² e), e = (cos θ, sin θ)
+    e = np.stack([np.cos(th), np.sin(th)], 1)
+    a = r * (al[:, None] * np.stack([-e[:, 1], e[:, 0]], 1) - om[:, None] ** 2 * e)
+    expect_f = mass * (a - [0.0, -g])
+    inner = slice(20, -20)
+    assert np.abs(m - expect_m)[inner].max() < 1e-3 * np.abs(expect_m).max()
+    assert np.abs(f - expect_f)[inner].max() < 1e-3 * np.abs(expect_f).max()
+
+
+def test_joint_power_sign():
+    """A joint moment that speeds the distal segment up relative to the proximal one generates power."""
+    from sim.body import custom_body
+    body = custom_body([
+        {"name": "a", "proximal": "p", "distal": "q", "mass_kg": 1, "com_from_proximal": 0.5, "inertia_kg_m2": 0.1},
+        {"name": "b", "proximal": "q", "distal": "r", "parent": "a", "mass_kg": 1, "com_from_proximal": 0.5,
+         "inertia_kg_m2": 0.1}], {"a": 1.0, "b": 1.0})
+    moment = np.array([[2.0]])
+    omega = np.array([[0.5, 3.0]])  # a at 0.5 rad/s, b at 3 rad/s
+    assert joint_powers(body, moment, omega)[0, 0] == pytest.approx(2.0 * 2.5)
