@@ -31,6 +31,7 @@ from .metrics import jump_metrics
 from .phases import Phase, contact_from_feet, contact_from_force, ground_level, jump_phases
 
 G = 9.81
+SURFACES = ("track", "ice")
 #: The fewest frames an analysis accepts.
 MIN_FRAMES = max(min_run_samples(DEFAULT_ORDER), 20)
 
@@ -67,6 +68,8 @@ class AnalysisOptions:
     filter_forces: also low-pass the measured forces with the same filter (van den Bogert & de
         Koning 1996: kinematics and forces filtered alike keep the joint loads free of impact spikes).
     external_forces: [{"segment", "t", "fx", "fy", "cop_x", "cop_y"?}].
+    surface: "track" (a foot in contact is at rest) or "ice" (a blade in contact glides: only its
+        vertical speed is small), for finding the contacts from the foot kinematics.
     """
 
     model: str | Mapping = "hominoid6"
@@ -76,6 +79,7 @@ class AnalysisOptions:
     order: int = DEFAULT_ORDER
     filter_forces: bool = True
     external_forces: Sequence[Mapping] = ()
+    surface: str = "track"
 
     @classmethod
     def from_request(cls, body: Mapping | None) -> "AnalysisOptions":
@@ -106,12 +110,16 @@ class AnalysisOptions:
             raise AnalysisInputError(f"filter.cutoff_hz must be a positive number, got {cutoff!r}", "filter.cutoff_hz")
         if not (isinstance(order, int) and 1 <= order <= 8):
             raise AnalysisInputError(f"filter.order must be an integer from 1 to 8, got {order!r}", "filter.order")
+        surface = body.get("surface") or "track"
+        if surface not in SURFACES:
+            raise AnalysisInputError(f"surface must be one of {', '.join(SURFACES)}, got {surface!r}", "surface")
         ext = body.get("external_forces") or []
         for k, e in enumerate(ext):
             _check_external(e, k)
         return cls(model=model, marker_map=dict(mm), segment_parameters=table,
                    cutoff_hz=None if cutoff is None else float(cutoff), order=order,
-                   filter_forces=bool(filt.get("forces", True)), external_forces=list(ext))
+                   filter_forces=bool(filt.get("forces", True)), external_forces=list(ext),
+                   surface=surface)
 
     @property
     def is_custom(self) -> bool:
@@ -495,7 +503,8 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
             fy = sum(e.force[:, 1] for e in measured if e.segment == f)
             foot_contact[f] = contact_from_force(fy, weight)
         else:
-            foot_contact[f] = contact_from_feet(pts, {p: kin.point_vel[p] for p in pts}, ground_y)
+            foot_contact[f] = contact_from_feet(pts, {p: kin.point_vel[p] for p in pts}, ground_y,
+                                                glide=opts.surface == "ice")
     contact = np.zeros(n, bool)
     for c in foot_contact.values():
         contact |= c

@@ -135,20 +135,21 @@ def ground_level(foot_points: Mapping[str, np.ndarray]) -> float:
 
 def contact_from_feet(foot_points: Mapping[str, np.ndarray], foot_velocities: Mapping[str, np.ndarray],
                       ground_y: float, *, height_tol_m: float = CONTACT_HEIGHT_TOLERANCE_M,
-                      speed_limit_m_s: float = CONTACT_SPEED_LIMIT_M_S) -> np.ndarray:
+                      speed_limit_m_s: float = CONTACT_SPEED_LIMIT_M_S, glide: bool = False) -> np.ndarray:
     """Per-sample contact of one foot from the kinematics of its points (heel, toe, ...).
 
     foot_points, foot_velocities: name -> (n, 2) positions (m) and velocities (m/s).
     A sample is in contact when any point lies within ``height_tol_m`` of ``ground_y`` and moves
-    slower than ``speed_limit_m_s``.  Missing samples (NaN) count as no contact.
+    slower than ``speed_limit_m_s`` — on ice (``glide``) a blade slides fast along the ice, so there
+    only its vertical speed counts.  Missing samples (NaN) count as no contact.
     """
     out = None
     for name, p in foot_points.items():
         p = np.asarray(p, dtype=float)
         v = np.asarray(foot_velocities[name], dtype=float)
         low = p[:, 1] - ground_y < height_tol_m
-        slow = np.hypot(v[:, 0], v[:, 1]) < speed_limit_m_s
-        c = np.nan_to_num(low & slow, nan=0.0).astype(bool)
+        speed = np.abs(v[:, 1]) if glide else np.hypot(v[:, 0], v[:, 1])
+        c = np.nan_to_num(low & (speed < speed_limit_m_s), nan=0.0).astype(bool)
         out = c if out is None else (out | c)
     if out is None:
         raise ValueError("a foot needs at least one point to detect contact")

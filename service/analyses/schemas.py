@@ -54,5 +54,8 @@ class AnalysisCreate(BaseModel):
     segment_parameters: Literal["de_leva_1996", "dempster_winter"] | None = None
     filter: FilterSpec | None = None
     external_forces: list[ExternalForce] | None = None
+    surface: Literal["track", "ice"] | None = Field(None, description="How contacts are found from the feet: "
+                                                    "track (a foot in contact rests) or ice (a blade glides); "
+                                                    "default from the jump type.")
     plot_time_s: float | None = Field(None, description="Instant (s) of the stick figure with joint load arrows; "
                                                          "default: the peak ground force, else take-off.")

@@ -61,3 +61,12 @@ def test_record_without_take_off_has_no_take_off_metrics():
     assert m["takeoff_time_s"] is None and m["flight_time_s"] is None
     with pytest.raises(ValueError, match="body_weight_n"):
         jump_metrics(t, np.zeros((t.size, 2)), np.zeros((t.size, 2)), np.ones(t.size, bool), {}, 0.0)
+
+
+def test_a_gliding_blade_is_in_contact_on_ice_only():
+    from sim.phases import contact_from_feet
+    n = 50
+    blade = {"toe": np.stack([np.linspace(0, 1, n), np.zeros(n)], 1)}
+    vel = {"toe": np.tile([5.0, 0.0], (n, 1))}  # gliding at 5 m/s on the ice
+    assert not contact_from_feet(blade, vel, 0.0).any()
+    assert contact_from_feet(blade, vel, 0.0, glide=True).all()

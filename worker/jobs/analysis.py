@@ -33,14 +33,16 @@ def run(ctx: JobContext) -> dict:
                                            "analysis again.")
         athlete = session.get(Athlete, jump.athlete_id)
         person = AthleteBody(athlete.mass_kg, athlete.height_m, athlete.sex)
-        data_key, jump_id = ms.data_key, jump.id
+        data_key, jump_id, jump_type = ms.data_key, jump.id, jump.jump_type
     markers = json.loads(ctx.storage.get_bytes(data_key))
+    options = dict(p["options"])
+    options.setdefault("surface", "track" if jump_type == "long_jump" else "ice")
 
     def progress(fraction: float, stage: str) -> None:
         ctx.progress(0.05 + 0.75 * fraction, stage)
 
     try:
-        result = analyse_markers(markers, person, p["options"], progress=progress)
+        result = analyse_markers(markers, person, options, progress=progress)
     except AnalysisInputError as e:
         raise JobError("invalid_markers", e.message) from None
     doc = result.to_contract()
