@@ -59,7 +59,7 @@ def run(ctx: JobContext) -> dict:
         ctx.storage.put_bytes(keys[name], plots[name])
 
     def record(session) -> None:
-        session.add(Analysis(club_id=ctx.club_id, jump_id=jump_id, job_id=ctx.job_id, options=p["options"],
+        session.add(Analysis(club_id=ctx.club_id, jump_id=jump_id, job_id=ctx.job_id, options=options,
                              data_key=f"{prefix}/analysis.json", metrics=result.metrics, plots=keys,
                              warnings=list(result.warnings)))
 
