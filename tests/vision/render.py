@@ -162,29 +162,29 @@ def _draw_marker(canvas: np.ndarray, name: str, exposure_pts: list[np.ndarray], 
     canvas[ya:yb, xa:xb] = canvas[ya:yb, xa:xb] * (1 - a[..., None]) + colour * a[..., None]
 
 
-def render_clip(path: Path | str, n_frames: int = 120, fourcc: str = "FFV1", container_fps: float = 500.0,
-                noise_sigma: float = 2.0, exposure_frames: float = 0.5, sub_exposures: int = 5,
-                names: list[str] | None = None, size: tuple[int, int] = (WIDTH, HEIGHT),
-                seed: int = 1) -> RenderedClip:
-    """Render the jumper clip to ``path`` with codec ``fourcc``; return it with its true centres."""
+def render_frames(n_frames: int, *, noise_sigma: float = 2.0, exposure_frames: float = 0.5, sub_exposures: int = 5,
+                  names: list[str] | None = None, size: tuple[int, int] = (WIDTH, HEIGHT), seed: int = 1,
+                  scene_time=None):
+    """Yield ``(frame BGR uint8, true centres (markers, 2), visible fractions (markers,))`` per frame.
+
+    ``scene_time(f)`` maps frame ``f`` to the jumper's (fractional) frame of an ``n_frames`` jump;
+    by default the identity (one jump over the clip).
+    """
     width, height = size
     names = list(names or MARKER_COLOURS)
+    scene_time = scene_time or float
     rng = np.random.default_rng(seed)
     light = _light_field(width, height)
     backdrop = np.empty((height, width, 3), np.uint8)
     backdrop[:] = BACKGROUND_BGR
     backdrop[int(0.78 * height):] = (92, 98, 104)                   # the runway
     cv2.line(backdrop, (0, int(0.78 * height)), (width, int(0.78 * height)), (200, 200, 200), 2)
-
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), container_fps, (width, height))
-    if not writer.isOpened():
-        raise RuntimeError(f"OpenCV cannot write {fourcc} to {path}")
-    truth = np.zeros((n_frames, len(names), 2))
-    visible = np.zeros((n_frames, len(names)))
     offsets = (np.arange(sub_exposures) + 0.5) / sub_exposures - 0.5
+    truth = np.zeros((1, len(names), 2))
+    visible = np.zeros((1, len(names)))
     for f in range(n_frames):
-        poses = [jumper_pose(f + exposure_frames * o, n_frames) for o in offsets]
-        mid = jumper_pose(float(f), n_frames)
+        poses = [jumper_pose(scene_time(f + exposure_frames * o), n_frames) for o in offsets]
+        mid = jumper_pose(scene_time(float(f)), n_frames)
         img = backdrop.copy()
         _draw_limbs(img, mid, LIMBS_FAR)
         _draw_limbs(img, mid, LIMBS_NEAR)
@@ -193,19 +193,38 @@ def render_clip(path: Path | str, n_frames: int = 120, fourcc: str = "FFV1", con
         occ = np.zeros((height, width), np.uint8)
         _draw_limbs(occ, mid, [OCCLUDER], (255,))
         occ_a = occ.astype(np.float32) / 255.0
-        under = [k for k, n in enumerate(names) if n not in OCCLUDER]
-        over = [k for k, n in enumerate(names) if n in OCCLUDER]
-        for k in under:
-            _draw_marker(canvas, names[k], [p[names[k]] for p in poses], f, k, truth, visible, occ_a)
+        truth[:] = 0.0
+        visible[:] = 0.0
+        for k, name in enumerate(names):
+            if name not in OCCLUDER:
+                _draw_marker(canvas, name, [p[name] for p in poses], 0, k, truth, visible, occ_a)
         ya, yb, xa, xb = _bbox(occ)
         if yb > ya:
             a = occ_a[ya:yb, xa:xb, None]
             canvas[ya:yb, xa:xb] = canvas[ya:yb, xa:xb] * (1 - a) + np.array(SUIT_BGR, np.float32) * a
-        for k in over:
-            _draw_marker(canvas, names[k], [p[names[k]] for p in poses], f, k, truth, visible, None)
+        for k, name in enumerate(names):
+            if name in OCCLUDER:
+                _draw_marker(canvas, name, [p[name] for p in poses], 0, k, truth, visible, None)
         canvas *= light
         canvas += rng.standard_normal(canvas.shape, dtype=np.float32) * noise_sigma
-        writer.write(np.clip(canvas + 0.5, 0, 255).astype(np.uint8))
+        yield np.clip(canvas + 0.5, 0, 255).astype(np.uint8), truth[0].copy(), visible[0].copy()
+
+
+def render_clip(path: Path | str, n_frames: int = 120, fourcc: str = "FFV1", container_fps: float = 500.0,
+                names: list[str] | None = None, size: tuple[int, int] = (WIDTH, HEIGHT), **options) -> RenderedClip:
+    """Render the jumper clip to ``path`` with codec ``fourcc``; return it with its true centres.
+
+    ``options`` go to ``render_frames`` (noise, exposure, seed).
+    """
+    names = list(names or MARKER_COLOURS)
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), container_fps, size)
+    if not writer.isOpened():
+        raise RuntimeError(f"OpenCV cannot write {fourcc} to {path}")
+    truth = np.zeros((n_frames, len(names), 2))
+    visible = np.zeros((n_frames, len(names)))
+    for f, (frame, centres, seen) in enumerate(render_frames(n_frames, names=names, size=size, **options)):
+        writer.write(frame)
+        truth[f], visible[f] = centres, seen
     writer.release()
     hsv = {n: COLOURS[MARKER_COLOURS[n]][1] for n in names}
     return RenderedClip(Path(path), names, truth, visible, container_fps, hsv)

@@ -102,3 +102,28 @@ def test_times_come_from_capture_fps_not_the_container(slow_container_clip):
     speed = np.diff(tracks.xy_px[:, hip, 0]) / dt                   # px/s
     true_speed = np.diff(clip.truth_px[:, hip, 0]) * 500.0
     assert np.nanmedian(speed) == pytest.approx(np.median(true_speed), rel=0.02)
+
+
+def test_markers_merged_for_long_are_left_null_not_swapped(clip_dir):
+    """The knees meet, stay overlapped for ~30 frames (the jumper pauses mid-scissor) and part the
+    way they came, against their earlier motion: each marker is null, interpolated or its own, never
+    the other's, and both are found again once apart."""
+    import numpy as np
+
+    from tests.vision.render import render_clip
+
+    clip = render_clip(clip_dir / "merged.mp4", 120, fourcc="mp4v", names=["head", "knee", "knee_far", "ankle"],
+                       scene_time=lambda f: 59.0 * (0.5 - 0.5 * np.cos(2 * np.pi * f / 120)))
+    ka, kb = clip.names.index("knee"), clip.names.index("knee_far")
+    sep = np.linalg.norm(clip.truth_px[:, ka] - clip.truth_px[:, kb], axis=1)
+    assert (sep < 12).sum() > 20 and sep[-1] > 30
+    tracks = extract_markers(str(clip.path), specs_of(clip), capture_fps=500.0, seeds=clip.seeds(0))
+    apart = sep > 4.0                      # closer than that, "whose is it" has no meaning
+    for k, other in ((ka, kb), (kb, ka)):
+        got = tracks.xy_px[:, k]
+        ok = np.isfinite(got[:, 0]) & apart
+        assert np.all(np.linalg.norm(got[ok] - clip.truth_px[ok, k], axis=1)
+                      < np.linalg.norm(got[ok] - clip.truth_px[ok, other], axis=1))
+        assert np.isfinite(got[-20:, 0]).all()
+    err = np.linalg.norm(tracks.xy_px - clip.truth_px, axis=2)
+    assert not (np.isfinite(err) & ~tracks.interpolated & (err > 2.0)).any()

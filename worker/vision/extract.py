@@ -79,7 +79,7 @@ def extract_markers(path: str, specs: list[MarkerSpec], *, capture_fps: float, s
         seed_blobs = seed_detections(seed_image, specs, seeds, settings)
         forward.append(FrameResult.of_blobs(seed_blobs))
         tick()
-        tracker = Tracker(specs, seed_blobs, seed_image.shape, settings)
+        tracker = forward_tracker = Tracker(specs, seed_blobs, seed_image.shape, settings)
         for _, frame in frames:
             forward.append(tracker.step(frame))
             tick()
@@ -105,6 +105,7 @@ def extract_markers(path: str, specs: list[MarkerSpec], *, capture_fps: float, s
             tick()
     if progress is not None:
         progress(n_frames, n_frames)
+    ambiguous = set(forward_tracker.ambiguous) | (set(tracker.ambiguous) if seed_frame > 0 else set())
 
     # Against the marker's own size over the whole clip, a blob too small was partly hidden (also in
     # the seed frame) and one too large was two merged: neither is a measurement.
@@ -118,6 +119,9 @@ def extract_markers(path: str, specs: list[MarkerSpec], *, capture_fps: float, s
         warnings.append(w)
     if info.frames and info.frames != n_frames:
         warnings.append(f"the container announces {info.frames} frames but {n_frames} were decoded")
+    for names in sorted(ambiguous):
+        warnings.append(f"markers {' and '.join(names)} were lost together where they overlapped and cannot be told "
+                        "apart again: they stay null from there (seed another extraction after that point)")
     for k, spec in enumerate(specs):
         share = np.isfinite(filled[:, k, 0]).mean()
         if share < 0.5:

@@ -8,7 +8,9 @@ window around the prediction, and the markers of one colour are matched to the b
 within reach of two markers of one colour (the two have merged, e.g. knees crossing) is given to
 neither; a blob of the wrong size (a merged pair, a marker half hidden) is not a marker. A marker
 not found stays ``NaN`` in that frame; one lost for longer than ``predict_frames`` is searched for
-in the whole frame (every ``reacquire_every`` frames) away from the markers still tracked.
+in the whole frame (every ``reacquire_every`` frames) away from the markers still tracked, and
+only where the blob is clearly nearer its last place than that of another lost marker of its
+colour: two markers lost where they merged stay ``NaN`` rather than risk a swap.
 """
 from __future__ import annotations
 
@@ -209,6 +211,7 @@ class Tracker:
             state.samples.append((0, blob.x, blob.y))
             self.states.append(state)
         self.step_index = 0
+        self.ambiguous: set[tuple[str, ...]] = set()   # markers of one colour lost together: never guessed
 
     def step(self, frame: np.ndarray) -> FrameResult:
         """Detect every marker in the next frame."""
@@ -295,6 +298,13 @@ class Tracker:
                     continue
                 distance = np.hypot(b.x - state.last[0], b.y - state.last[1])
                 if len(members) > 1 and distance > st.reacquire_radius_px:
+                    continue
+                # Identity: the blob must lie clearly nearer this marker's last place than that of any
+                # other lost marker of its colour (two lost where they merged cannot be told apart).
+                rivals = [j for j in lost if j != k and np.hypot(b.x - self.states[j].last[0], b.y - self.states[j].last[1])
+                          < 2.0 * distance + state.radius]
+                if rivals:
+                    self.ambiguous.add(tuple(sorted([state.spec.name] + [self.states[j].spec.name for j in rivals])))
                     continue
                 free.append((distance, b))
             if free:

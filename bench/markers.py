@@ -1,0 +1,176 @@
+"""Marker extraction speed against decode-only on the same clip, and memory over a long clip.
+
+    .venv/bin/python bench/markers.py [--frames 5000] [--keep DIR]
+
+The clip: the rendered jumper (tests/vision/render.py) with 12 markers, 800x600, MPEG-4 Part 2,
+going there and back every 250 frames (so the toe leaves and re-enters the frame, the knees and
+ankles cross, the forearm hides the hip, over and over). Printed:
+
+- decode-only frames/s (plain ``cv2.VideoCapture.read`` loop: the floor), and through the
+  extraction's own threaded reader;
+- whole-extraction frames/s (decode + detect + track + gap fill, no overlay) and its ratio to
+  decode-only (goal >= 0.8);
+- the resident memory of the extracting process every 500 frames and its peak (flat = it does
+  not grow with the clip's length);
+- overlay drawing + encoding frames/s for comparison, and the RMS error against the truth.
+
+The extraction runs in a fresh process (spawn), so that its memory is its own. Figures depend on
+the machine's load: the load average is printed with them.
+"""
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import os
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+CYCLE = 250              # frames of one there-and-back
+
+
+def scene_time(f: float) -> float:
+    """The rendered jump (``CYCLE`` frames long) played forwards then backwards, smoothly."""
+    return (CYCLE - 1) * (0.5 - 0.5 * np.cos(2 * np.pi * f / CYCLE))
+
+
+def rss_mb() -> float:
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def make_clip(path: Path, frames: int):
+    """Write the benchmark clip; return (names, hsv ranges, truth (frames, markers, 2), visible)."""
+    import cv2
+
+    from tests.vision.render import COLOURS, MARKER_COLOURS, render_frames
+
+    names = list(MARKER_COLOURS)
+    cycle = list(render_frames(CYCLE, names=names, scene_time=scene_time))
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), 30.0, (800, 600))
+    truth = np.zeros((frames, len(names), 2))
+    visible = np.zeros((frames, len(names)))
+    for f in range(frames):
+        image, centres, seen = cycle[f % CYCLE]
+        writer.write(image)
+        truth[f], visible[f] = centres, seen
+    writer.release()
+    hsv = {n: COLOURS[MARKER_COLOURS[n]][1] for n in names}
+    return names, hsv, truth, visible
+
+
+def decode_only(path: Path) -> tuple[float, float]:
+    """(plain cv2 loop frames/s, threaded FrameReader frames/s)."""
+    import cv2
+
+    from worker.vision.decode import FrameReader
+
+    cap = cv2.VideoCapture(str(path))
+    t0, n = time.perf_counter(), 0
+    while cap.read()[0]:
+        n += 1
+    plain = n / (time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    m = sum(1 for _ in FrameReader(str(path)))
+    threaded = m / (time.perf_counter() - t0)
+    return plain, threaded
+
+
+def extraction_child(path: str, names, hsv, seeds, queue) -> None:
+    """In a fresh process: warm up the jitted kernels, extract, report time and memory."""
+    from worker.vision.detect import HsvRange, find_blobs
+    from worker.vision.extract import extract_markers
+    from worker.vision.track import MarkerSpec
+
+    specs = [MarkerSpec(n, HsvRange.checked(*hsv[n])) for n in names]
+    find_blobs(np.zeros((40, 40, 3), np.uint8), specs[0].colour, (0, 0, 40, 40))   # load the numba cache
+    samples = []
+
+    def progress(done: int, total: int) -> None:
+        if done % 500 == 0 or done == total:
+            samples.append((done, rss_mb()))
+
+    start_rss = rss_mb()
+    t0 = time.perf_counter()
+    tracks = extract_markers(path, specs, capture_fps=500.0, seeds=seeds, progress=progress)
+    elapsed = time.perf_counter() - t0
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    queue.put({"elapsed": elapsed, "start_rss": start_rss, "samples": samples, "peak_rss": peak,
+               "xy": tracks.xy_px, "interpolated": tracks.interpolated, "warnings": tracks.warnings})
+
+
+def overlay_fps(path: Path, names, hsv, xy, interpolated, frames: int) -> tuple[float, str]:
+    import cv2
+
+    from worker.vision.overlay import marker_bgr, write_overlay
+
+    short = path.with_name("short.mp4")
+    cap = cv2.VideoCapture(str(path))
+    writer = cv2.VideoWriter(str(short), cv2.VideoWriter_fourcc(*"mp4v"), 30.0, (800, 600))
+    for _ in range(frames):
+        writer.write(cap.read()[1])
+    writer.release()
+    colours = [marker_bgr(*hsv[n]) for n in names]
+    t0 = time.perf_counter()
+    video = write_overlay(str(short), path.with_name("overlay"), names, xy[:frames], interpolated[:frames], colours, 500.0)
+    return video.frames / (time.perf_counter() - t0), f"{video.codec.fourcc} ({video.codec.suffix}, {video.codec.mime})"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=5000)
+    parser.add_argument("--keep", type=Path, help="folder to keep the clip in (default: a temporary one)")
+    args = parser.parse_args()
+    folder = args.keep or Path(tempfile.mkdtemp(prefix="jumplab-bench-"))
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "bench.mp4"
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (1 min)")
+    t0 = time.perf_counter()
+    names, hsv, truth, visible = make_clip(path, args.frames)
+    print(f"clip: {args.frames} frames, 800x600, 12 markers, MPEG-4 Part 2, {path.stat().st_size / 2**20:.1f} MiB "
+          f"(rendered in {time.perf_counter() - t0:.0f} s)")
+
+    plain, threaded = decode_only(path)
+    seeds = {n: [float(v) for v in truth[0, k]] for k, n in enumerate(names)}
+    ctx = multiprocessing.get_context("spawn")
+    queue = ctx.Queue()
+    child = ctx.Process(target=extraction_child, args=(str(path), names, hsv, seeds, queue))
+    child.start()
+    result = queue.get()
+    child.join()
+    fps = args.frames / result["elapsed"]
+    print(f"decode only (cv2 read loop):       {plain:8.0f} frames/s")
+    print(f"decode only (threaded FrameReader): {threaded:7.0f} frames/s")
+    print(f"whole extraction (no overlay):      {fps:7.0f} frames/s   ratio to decode-only: {fps / plain:.2f} (goal >= 0.8)")
+    print(f"load average after: {os.getloadavg()[0]:.1f}")
+    print(f"extracting process memory: {result['start_rss']:.0f} MiB before, peak {result['peak_rss']:.0f} MiB")
+    print("  RSS by frames done: " + ", ".join(f"{d}: {m:.0f}" for d, m in result["samples"]) + " MiB")
+    done = [m for d, m in result["samples"]]
+    if len(done) >= 3:
+        first_tenth = done[max(0, len(done) // 10)]
+        print(f"  growth from {result['samples'][len(done) // 10][0]} frames to the end: {done[-1] - first_tenth:+.1f} MiB")
+    err = np.linalg.norm(result["xy"] - truth, axis=2)
+    ok = np.isfinite(err) & (visible > 0.999) & ~result["interpolated"]
+    print(f"accuracy: RMS {np.sqrt(np.mean(err[ok] ** 2)):.3f} px over {ok.sum()} measured fully visible samples; "
+          f"{np.isfinite(err).mean() * 100:.1f}% of samples present; unflagged > 2 px: "
+          f"{int((np.isfinite(err) & ~result['interpolated'] & (err > 2)).sum())}")
+    ov, codec = overlay_fps(path, names, hsv, result["xy"], result["interpolated"], min(500, args.frames))
+    print(f"overlay (draw + encode {codec}): {ov:.0f} frames/s")
+    if args.keep is None:
+        for p in folder.iterdir():
+            p.unlink()
+        folder.rmdir()
+
+
+if __name__ == "__main__":
+    main()
