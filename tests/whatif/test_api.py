@@ -201,3 +201,22 @@ def test_skater3d_requests_go_to_the_3d_skater(client, club, drain):
     # pulling the arms in tighter spins faster: more revolutions in the same flight
     assert res["metrics"]["revolutions"] > res["baseline_metrics"]["revolutions"]
     assert res["differences"]["revolutions"] > 0
+
+
+def test_cancelled_sweep_computes_nothing_and_lists(app, client, club, athlete, drain, monkeypatch):
+    import service.simulations.service as sims
+
+    monkeypatch.setattr(sims, "CHUNK_VARIANTS", 2)
+    _, headers = club
+    r = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump",
+                               "sweep": {"list": [{"approach_speed_scale": 0.9 + 0.05 * i} for i in range(4)]},
+                               "animation": False, **SHORT})
+    sim_id, job_id = r.json()["id"], r.json()["job"]["id"]
+    assert client.post(f"/api/v1/jobs/{job_id}/cancel", headers=headers).json()["job"]["status"] == "cancelled"
+    drain()
+    body = client.get(f"/api/v1/simulations/{sim_id}", headers=headers).json()
+    assert body["status"] == "cancelled" and "result" not in body
+    chunks = [j for j in client.get("/api/v1/jobs?kind=sweep", headers=headers).json()["items"]]
+    assert len(chunks) == 2 and all(j["result"]["computed"] is False for j in chunks)
+    listed = client.get(f"/api/v1/simulations?athlete_id={athlete['id']}", headers=headers).json()
+    assert listed["total"] == 1 and listed["items"][0]["id"] == sim_id and "result" not in listed["items"][0]
