@@ -22,6 +22,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..body import Body, pose_tails, rotation, standing_angles
+from .cache import per_body
 from .stiffness import G
 
 
@@ -152,6 +153,7 @@ def joint_angles(body: Body, segment_angles: np.ndarray) -> np.ndarray:
     return out
 
 
+@per_body
 def inertia_about_joints(body: Body) -> np.ndarray:
     """Tracking inertia (kg m²) of each joint: the geometric mean of the moments of inertia, about
     the joint, of the two parts of the body it separates (upright pose).
@@ -189,6 +191,7 @@ def inertia_about_joints(body: Body) -> np.ndarray:
     return out
 
 
+@per_body
 def pair_inertia_about_joints(body: Body) -> np.ndarray:
     """Reduced moment of inertia (kg m²) of each joint's two segments, each about the joint: the
     inertia of the joint's fastest rotation, which sets how much damping the time step allows."""
@@ -215,6 +218,19 @@ LIMIT_STIFFNESS_BW_M_PER_RAD = 50.0
 LIMIT_DAMPING_RATIO = 0.7
 
 
+@per_body
+def _anatomical_ranges(body: Body) -> dict[str, tuple[float, float]]:
+    """{joint: (lowest, highest)} φ (rad) of :data:`ANATOMICAL_RANGE_DEG` (built-in models only)."""
+    if body.model not in ("hominoid6", "segments12"):
+        return {}
+    stand = joint_angles(body, standing_angles(body))
+    ranges = {}
+    for j, jt in enumerate(body.joints):
+        lo, hi = ANATOMICAL_RANGE_DEG[jt.name.removesuffix("_far")]
+        ranges[jt.name] = (stand[j] + math.radians(lo), stand[j] + math.radians(hi))
+    return ranges
+
+
 def limit_arrays(body: Body, limits: Mapping[str, tuple[float, float]] | str | None) -> np.ndarray:
     """Kernel array (m, 4) of joint range limits: lowest φ, highest φ (rad), stiffness, damping.
 
@@ -230,13 +246,7 @@ def limit_arrays(body: Body, limits: Mapping[str, tuple[float, float]] | str | N
     if isinstance(limits, str):
         if limits != "anatomical":
             raise ValueError(f"joint_limits must be 'anatomical', None or {{joint: (lo, hi)}}, got {limits!r}")
-        if body.model not in ("hominoid6", "segments12"):
-            return out
-        stand = joint_angles(body, standing_angles(body))
-        ranges = {}
-        for j, jt in enumerate(body.joints):
-            lo, hi = ANATOMICAL_RANGE_DEG[jt.name.removesuffix("_far")]
-            ranges[jt.name] = (stand[j] + math.radians(lo), stand[j] + math.radians(hi))
+        ranges = _anatomical_ranges(body)
     else:
         _check_joints("joint_limits", body, limits)
         ranges = {}
@@ -288,11 +298,14 @@ def drive_arrays(body: Body, drives: Sequence[TorqueDrive | AngleTracking]) -> d
             if twice:
                 raise ValueError(f"joint(s) {sorted(twice)} are tracked by more than one AngleTracking")
             seen |= set(d.angles)
-            for j, v in d.angles.items():
-                i = index[j]
-                target[:, i] = np.interp(ta, d.t, v)
-                dv = np.gradient(v, d.t) if d.t.size > 1 else np.zeros_like(v)
-                rate[:, i] = np.interp(ta, d.t, dv)
+            names = list(d.angles)
+            cols = [index[j] for j in names]
+            angles = np.column_stack([d.angles[j] for j in names])
+            rates = np.gradient(angles, d.t, axis=0) if d.t.size > 1 else np.zeros_like(angles)
+            for c, i in enumerate(cols):
+                target[:, i] = np.interp(ta, d.t, angles[:, c])
+                rate[:, i] = np.interp(ta, d.t, rates[:, c])
+                j = names[c]
                 if j in d.gains:
                     gains[i] = d.gains[j]
                 else:

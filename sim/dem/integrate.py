@@ -19,7 +19,7 @@ from .stiffness import TIME_STEP_SAFETY
 
 SCHEMES = {"paper": kernels.SCHEME_PAPER, "corrected": kernels.SCHEME_CORRECTED}
 #: Simulated seconds per kernel call (progress and cancellation points).
-CHUNK_S = 0.05
+CHUNK_S = 0.2
 #: A joint gap beyond this (m) is an exploding state (the springs are built for 0.5 mm).
 RUNAWAY_GAP_M = 0.05
 #: Contact changes logged per run at step resolution.
@@ -149,16 +149,17 @@ def joint_gaps(model: DemModel, positions: np.ndarray, angles: np.ndarray) -> np
     """Distance (m) between the two joint points of every joint, shape (..., m)."""
     positions = np.asarray(positions, float)
     angles = np.asarray(angles, float)
-    out = np.zeros(angles.shape[:-1] + (len(model.joint_seg),))
-    for j, (p, c) in enumerate(model.joint_seg):
-        def world(i, r):
-            cs, sn = np.cos(angles[..., i]), np.sin(angles[..., i])
-            return np.stack([positions[..., i, 0] + cs * r[0] - sn * r[1],
-                             positions[..., i, 1] + sn * r[0] + cs * r[1]], -1)
-        xc = world(c, model.joint_r[j, 2:])
-        xp = world(p, model.joint_r[j, :2]) if p >= 0 else model.joint_r[j, :2]
-        out[..., j] = np.hypot(*np.moveaxis(xc - xp, -1, 0))
-    return out
+    p, c = model.joint_seg[:, 0], model.joint_seg[:, 1]
+    pin = p < 0
+
+    def world(seg, r):
+        cs, sn = np.cos(angles[..., seg]), np.sin(angles[..., seg])
+        return np.stack([positions[..., seg, 0] + cs * r[:, 0] - sn * r[:, 1],
+                         positions[..., seg, 1] + sn * r[:, 0] + cs * r[:, 1]], -1)
+
+    xp = np.where(pin[:, None], model.joint_r[:, :2], world(np.where(pin, 0, p), model.joint_r[:, :2]))
+    d = world(c, model.joint_r[:, 2:]) - xp
+    return np.hypot(d[..., 0], d[..., 1])
 
 
 def _explosion(model: DemModel, code: int, step: int, index: int, t0: float, dt: float,

@@ -61,191 +61,21 @@ EVENT_COLUMNS = 6
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def _bracket(ts, t):
-    """Index i and weight w with t = (1-w)·ts[i] + w·ts[i+1]; i = -1 before, len-1 after the samples."""
+def _bracket(ts, t, hint):
+    """Index i and weight w with t = (1-w)·ts[i] + w·ts[i+1]; i = -1 before, len-1 after the samples.
+
+    ``hint`` is the index found for an earlier time: times only grow within a run, so the search
+    walks forward from it (and starts over when t went back).
+    """
     k = ts.shape[0]
     if k == 0 or t < ts[0]:
         return -1, 0.0
     if t >= ts[k - 1]:
         return k - 1, 0.0
-    lo = 0
-    hi = k - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if ts[mid] <= t:
-            lo = mid
-        else:
-            hi = mid
-    return lo, (t - ts[lo]) / (ts[hi] - ts[lo])
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def _forces(t, dt, scheme, gravity, max_gap,
-            mass, inertia, joint_seg, joint_r, joint_kb, limits,
-            torque_t, torque, target_t, target, target_rate, gains,
-            contact_seg, contact_r, ground,
-            pos, th, vel, om, spring, gap, friction,
-            force, moment, joint_force, joint_moment, contact_force, cos_th, sin_th):
-    """Forces and moments on every segment at time t (eqs 1-11); updates the incremental springs.
-
-    Writes the resultant force (n, 2) and moment (n,) on each segment, the force and moment the
-    parent exerts on the child at each joint (m, 2), (m,), and each contact point's ground force
-    (q, 2); ``cos_th``, ``sin_th`` (n,) are scratch space.  Returns ``(status, index)``: ``STATUS_JOINT_GAP`` with the joint whose gap exceeds
-    ``max_gap`` or is not finite, ``STATUS_SEGMENT_STATE`` with a segment that runs away.
-    """
-    n = mass.shape[0]
-    m = joint_seg.shape[0]
-    for i in range(n):
-        if not (abs(vel[i, 0]) < RUNAWAY and abs(vel[i, 1]) < RUNAWAY and abs(om[i]) < RUNAWAY
-                and abs(pos[i, 0]) < RUNAWAY and abs(pos[i, 1]) < RUNAWAY and abs(th[i]) < RUNAWAY):
-            return STATUS_SEGMENT_STATE, i
-        force[i, 0] = 0.0
-        force[i, 1] = -mass[i] * gravity  # eq 1: the weight
-        moment[i] = 0.0
-        cos_th[i] = math.cos(th[i])
-        sin_th[i] = math.sin(th[i])
-
-    # muscle torques and tracking targets at time t: one bracket for all joints
-    it, wt = _bracket(torque_t, t)
-    ia, wa = _bracket(target_t, t)
-    nt = torque_t.shape[0]
-    na = target_t.shape[0]
-
-    max_gap2 = max_gap * max_gap
-    for j in range(m):
-        p = joint_seg[j, 0]
-        c = joint_seg[j, 1]
-        # joint point of the child (eq 11) and its velocity
-        cc = cos_th[c]
-        sc = sin_th[c]
-        rcx = cc * joint_r[j, 2] - sc * joint_r[j, 3]
-        rcy = sc * joint_r[j, 2] + cc * joint_r[j, 3]
-        xcx = pos[c, 0] + rcx
-        xcy = pos[c, 1] + rcy
-        ucx = vel[c, 0] - om[c] * rcy
-        ucy = vel[c, 1] + om[c] * rcx
-        # joint point of the parent (eq 10), or the world anchor of a pin
-        if p >= 0:
-            cp = cos_th[p]
-            sp = sin_th[p]
-            rpx = cp * joint_r[j, 0] - sp * joint_r[j, 1]
-            rpy = sp * joint_r[j, 0] + cp * joint_r[j, 1]
-            xpx = pos[p, 0] + rpx
-            xpy = pos[p, 1] + rpy
-            upx = vel[p, 0] - om[p] * rpy
-            upy = vel[p, 1] + om[p] * rpx
-        else:
-            rpx = 0.0
-            rpy = 0.0
-            xpx = joint_r[j, 0]
-            xpy = joint_r[j, 1]
-            upx = 0.0
-            upy = 0.0
-        gx = xcx - xpx  # gap: child end point minus parent end point
-        gy = xcy - xpy
-        g2 = gx * gx + gy * gy
-        if not (g2 <= max_gap2):
-            return STATUS_JOINT_GAP, j
-        ux = ucx - upx  # relative velocity, eq 4
-        uy = ucy - upy
-        k = joint_kb[j, 0]
-        b = joint_kb[j, 1]
-        if scheme == SCHEME_PAPER:
-            # eqs 5-6: increment = relative velocity x dt; eq 7: dashpot on the relative velocity
-            spring[j, 0] += k * ux * dt
-            spring[j, 1] += k * uy * dt
-            dx = b * ux
-            dy = b * uy
-        else:
-            # corrected: increment = the actual change of the gap; dashpot along the gap
-            spring[j, 0] += k * (gx - gap[j, 0])
-            spring[j, 1] += k * (gy - gap[j, 1])
-            gap[j, 0] = gx
-            gap[j, 1] = gy
-            if g2 > 0.0:
-                s = b * (ux * gx + uy * gy) / g2
-                dx = s * gx
-                dy = s * gy
-            else:
-                dx = b * ux
-                dy = b * uy
-        # eqs 8-9: the restoring force on the child, the opposite on the parent
-        fx = -(spring[j, 0] + dx)
-        fy = -(spring[j, 1] + dy)
-        joint_force[j, 0] = fx
-        joint_force[j, 1] = fy
-        force[c, 0] += fx
-        force[c, 1] += fy
-        moment[c] += rcx * fy - rcy * fx  # eq 2: r x F
-        # joint moment: muscle torque + angle tracking + range limit, on the child
-        tau = 0.0
-        if p >= 0:
-            if it >= 0 and it < nt - 1:
-                tau += (1.0 - wt) * torque[it, j] + wt * torque[it + 1, j]
-            elif it == nt - 1 and nt > 0 and t == torque_t[nt - 1]:
-                tau += torque[it, j]
-            phi = th[c] - th[p]
-            phid = om[c] - om[p]
-            if na > 0 and (gains[j, 0] != 0.0 or gains[j, 1] != 0.0):
-                if ia < 0:
-                    ref = target[0, j]
-                    refd = target_rate[0, j]
-                elif ia >= na - 1:
-                    ref = target[na - 1, j]
-                    refd = target_rate[na - 1, j]
-                else:
-                    ref = (1.0 - wa) * target[ia, j] + wa * target[ia + 1, j]
-                    refd = (1.0 - wa) * target_rate[ia, j] + wa * target_rate[ia + 1, j]
-                tau += gains[j, 0] * (ref - phi) + gains[j, 1] * (refd - phid)
-            if phi > limits[j, 1]:
-                lim = -limits[j, 2] * (phi - limits[j, 1]) - limits[j, 3] * phid
-                if lim < 0.0:
-                    tau += lim
-            elif phi < limits[j, 0]:
-                lim = limits[j, 2] * (limits[j, 0] - phi) - limits[j, 3] * phid
-                if lim > 0.0:
-                    tau += lim
-            force[p, 0] -= fx
-            force[p, 1] -= fy
-            moment[p] -= rpx * fy - rpy * fx
-            moment[p] -= tau
-        moment[c] += tau
-        joint_moment[j] = tau
-
-    # ground contact: spring-dashpot normal force, Coulomb friction with a tangential spring
-    q = contact_seg.shape[0]
-    for k in range(q):
-        i = contact_seg[k]
-        ci = cos_th[i]
-        si = sin_th[i]
-        rx = ci * contact_r[k, 0] - si * contact_r[k, 1]
-        ry = si * contact_r[k, 0] + ci * contact_r[k, 1]
-        depth = ground[0] - (pos[i, 1] + ry)
-        fn = 0.0
-        ft = 0.0
-        if depth > 0.0:
-            vx = vel[i, 0] - om[i] * ry
-            vy = vel[i, 1] + om[i] * rx
-            fn = ground[1] * depth - ground[2] * vy
-            if fn < 0.0:
-                fn = 0.0  # the floor pushes, never pulls
-            friction[k] -= ground[3] * vx * dt
-            ft = friction[k] - ground[4] * vx
-            limit = ground[5] * fn
-            if ft > limit:  # sliding: the force stays on the friction cone
-                ft = limit
-                friction[k] = limit
-            elif ft < -limit:
-                ft = -limit
-                friction[k] = -limit
-        else:
-            friction[k] = 0.0
-        contact_force[k, 0] = ft
-        contact_force[k, 1] = fn
-        force[i, 0] += ft
-        force[i, 1] += fn
-        moment[i] += rx * fn - ry * ft
-    return STATUS_OK, 0
+    i = hint if 0 <= hint < k - 1 and ts[hint] <= t else 0
+    while ts[i + 1] <= t:
+        i += 1
+    return i, (t - ts[i]) / (ts[i + 1] - ts[i])
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
@@ -301,7 +131,12 @@ def _advance(step0, n_steps, every, final, t0, dt, scheme, gravity, max_gap,
     multiple of ``every`` into row ``step // every`` of the ``out_*`` arrays; with ``final``
     also the state reached after the last step (the incremental springs are left as they were).
     Logs each change of ground contact into ``events`` (rows of :data:`EVENT_COLUMNS`).
-    Returns ``[status, step, index]`` (see :func:`_forces`).
+    Returns ``[status, step, index]``: ``STATUS_JOINT_GAP`` with the joint whose gap exceeds
+    ``max_gap`` or is not finite, ``STATUS_SEGMENT_STATE`` with a segment that runs away, at the
+    step where it happened (the state is left as it was at that step).
+
+    The loads are written out here rather than in a function of their own: a call with this
+    many array arguments costs three times the arithmetic it would save.
     """
     n = mass.shape[0]
     m = joint_seg.shape[0]
@@ -313,8 +148,12 @@ def _advance(step0, n_steps, every, final, t0, dt, scheme, gravity, max_gap,
     contact_force = np.zeros((q, 2))
     cos_th = np.zeros(n)
     sin_th = np.zeros(n)
+    hints = np.zeros(2, dtype=np.int64)
     com = np.zeros(4)
     status = np.zeros(3, dtype=np.int64)
+    nt = torque_t.shape[0]
+    na = target_t.shape[0]
+    max_gap2 = max_gap * max_gap
     spring_kept = spring.copy()  # the final state's loads are evaluated without advancing these
     gap_kept = gap.copy()
     friction_kept = friction.copy()
@@ -326,18 +165,161 @@ def _advance(step0, n_steps, every, final, t0, dt, scheme, gravity, max_gap,
             spring_kept[:] = spring
             gap_kept[:] = gap
             friction_kept[:] = friction
-        code, index = _forces(t, dt, scheme, gravity, max_gap,
-                              mass, inertia, joint_seg, joint_r, joint_kb, limits,
-                              torque_t, torque, target_t, target, target_rate, gains,
-                              contact_seg, contact_r, ground,
-                              pos, th, vel, om, spring, gap, friction,
-                              force, moment, joint_force, joint_moment, contact_force,
-                              cos_th, sin_th)
-        if code != STATUS_OK:
-            status[0] = code
-            status[1] = step
-            status[2] = index
-            return status
+        # ---- loads at time t (eqs 1-11) ----
+        for i in range(n):
+            if not (abs(vel[i, 0]) < RUNAWAY and abs(vel[i, 1]) < RUNAWAY and abs(om[i]) < RUNAWAY
+                    and abs(pos[i, 0]) < RUNAWAY and abs(pos[i, 1]) < RUNAWAY and abs(th[i]) < RUNAWAY):
+                status[0] = STATUS_SEGMENT_STATE
+                status[1] = step
+                status[2] = i
+                return status
+            force[i, 0] = 0.0
+            force[i, 1] = -mass[i] * gravity  # eq 1: the weight
+            moment[i] = 0.0
+            cos_th[i] = math.cos(th[i])
+            sin_th[i] = math.sin(th[i])
+
+        # muscle torques and tracking targets at time t: one bracket for all joints
+        it, wt = _bracket(torque_t, t, hints[0])
+        ia, wa = _bracket(target_t, t, hints[1])
+        hints[0] = it
+        hints[1] = ia
+        for j in range(m):
+            p = joint_seg[j, 0]
+            c = joint_seg[j, 1]
+            # joint point of the child (eq 11) and its velocity
+            cc = cos_th[c]
+            sc = sin_th[c]
+            rcx = cc * joint_r[j, 2] - sc * joint_r[j, 3]
+            rcy = sc * joint_r[j, 2] + cc * joint_r[j, 3]
+            xcx = pos[c, 0] + rcx
+            xcy = pos[c, 1] + rcy
+            ucx = vel[c, 0] - om[c] * rcy
+            ucy = vel[c, 1] + om[c] * rcx
+            # joint point of the parent (eq 10), or the world anchor of a pin
+            if p >= 0:
+                cp = cos_th[p]
+                sp = sin_th[p]
+                rpx = cp * joint_r[j, 0] - sp * joint_r[j, 1]
+                rpy = sp * joint_r[j, 0] + cp * joint_r[j, 1]
+                xpx = pos[p, 0] + rpx
+                xpy = pos[p, 1] + rpy
+                upx = vel[p, 0] - om[p] * rpy
+                upy = vel[p, 1] + om[p] * rpx
+            else:
+                rpx = 0.0
+                rpy = 0.0
+                xpx = joint_r[j, 0]
+                xpy = joint_r[j, 1]
+                upx = 0.0
+                upy = 0.0
+            gx = xcx - xpx  # gap: child end point minus parent end point
+            gy = xcy - xpy
+            g2 = gx * gx + gy * gy
+            if not (g2 <= max_gap2):
+                status[0] = STATUS_JOINT_GAP
+                status[1] = step
+                status[2] = j
+                return status
+            ux = ucx - upx  # relative velocity, eq 4
+            uy = ucy - upy
+            k = joint_kb[j, 0]
+            b = joint_kb[j, 1]
+            if scheme == SCHEME_PAPER:
+                # eqs 5-6: increment = relative velocity x dt; eq 7: dashpot on the relative velocity
+                spring[j, 0] += k * ux * dt
+                spring[j, 1] += k * uy * dt
+                dx = b * ux
+                dy = b * uy
+            else:
+                # corrected: increment = the actual change of the gap; dashpot along the gap
+                spring[j, 0] += k * (gx - gap[j, 0])
+                spring[j, 1] += k * (gy - gap[j, 1])
+                gap[j, 0] = gx
+                gap[j, 1] = gy
+                if g2 > 0.0:
+                    along = b * (ux * gx + uy * gy) / g2
+                    dx = along * gx
+                    dy = along * gy
+                else:
+                    dx = b * ux
+                    dy = b * uy
+            # eqs 8-9: the restoring force on the child, the opposite on the parent
+            fx = -(spring[j, 0] + dx)
+            fy = -(spring[j, 1] + dy)
+            joint_force[j, 0] = fx
+            joint_force[j, 1] = fy
+            force[c, 0] += fx
+            force[c, 1] += fy
+            moment[c] += rcx * fy - rcy * fx  # eq 2: r x F
+            # joint moment: muscle torque + angle tracking + range limit, on the child
+            tau = 0.0
+            if p >= 0:
+                if it >= 0 and it < nt - 1:
+                    tau += (1.0 - wt) * torque[it, j] + wt * torque[it + 1, j]
+                elif it == nt - 1 and nt > 0 and t == torque_t[nt - 1]:
+                    tau += torque[it, j]
+                phi = th[c] - th[p]
+                phid = om[c] - om[p]
+                if na > 0 and (gains[j, 0] != 0.0 or gains[j, 1] != 0.0):
+                    if ia < 0:
+                        ref = target[0, j]
+                        refd = target_rate[0, j]
+                    elif ia >= na - 1:
+                        ref = target[na - 1, j]
+                        refd = target_rate[na - 1, j]
+                    else:
+                        ref = (1.0 - wa) * target[ia, j] + wa * target[ia + 1, j]
+                        refd = (1.0 - wa) * target_rate[ia, j] + wa * target_rate[ia + 1, j]
+                    tau += gains[j, 0] * (ref - phi) + gains[j, 1] * (refd - phid)
+                if phi > limits[j, 1]:
+                    lim = -limits[j, 2] * (phi - limits[j, 1]) - limits[j, 3] * phid
+                    if lim < 0.0:
+                        tau += lim
+                elif phi < limits[j, 0]:
+                    lim = limits[j, 2] * (limits[j, 0] - phi) - limits[j, 3] * phid
+                    if lim > 0.0:
+                        tau += lim
+                force[p, 0] -= fx
+                force[p, 1] -= fy
+                moment[p] -= rpx * fy - rpy * fx
+                moment[p] -= tau
+            moment[c] += tau
+            joint_moment[j] = tau
+
+        # ground contact: spring-dashpot normal force, Coulomb friction with a tangential spring
+        for k in range(q):
+            i = contact_seg[k]
+            ci = cos_th[i]
+            si = sin_th[i]
+            rx = ci * contact_r[k, 0] - si * contact_r[k, 1]
+            ry = si * contact_r[k, 0] + ci * contact_r[k, 1]
+            depth = ground[0] - (pos[i, 1] + ry)
+            fn = 0.0
+            ft = 0.0
+            if depth > 0.0:
+                vx = vel[i, 0] - om[i] * ry
+                vy = vel[i, 1] + om[i] * rx
+                fn = ground[1] * depth - ground[2] * vy
+                if fn < 0.0:
+                    fn = 0.0  # the floor pushes, never pulls
+                friction[k] -= ground[3] * vx * dt
+                ft = friction[k] - ground[4] * vx
+                limit = ground[5] * fn
+                if ft > limit:  # sliding: the force stays on the friction cone
+                    ft = limit
+                    friction[k] = limit
+                elif ft < -limit:
+                    ft = -limit
+                    friction[k] = -limit
+            else:
+                friction[k] = 0.0
+            contact_force[k, 0] = ft
+            contact_force[k, 1] = fn
+            force[i, 0] += ft
+            force[i, 1] += fn
+            moment[i] += rx * fn - ry * ft
+
         touching = 0
         for k in range(q):
             if contact_force[k, 1] > 0.0:

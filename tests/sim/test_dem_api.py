@@ -86,7 +86,7 @@ def test_a_batch_is_bit_identical_to_single_runs(body):
 def test_progress_is_reported_and_a_run_can_be_cancelled(body):
     state = initial_state(body)
     seen = []
-    simulate(body, state, duration_s=0.3, progress=seen.append)
+    simulate(body, state, duration_s=1.0, progress=seen.append)
     assert seen[-1] == 1.0 and np.all(np.diff(seen) > 0) and len(seen) >= 3
     stop = threading.Event()
     with pytest.raises(SimulationCancelled):

@@ -1,0 +1,229 @@
+"""Benchmark of the distinct-element simulator (issue 3); figures and ratios printed in one run.
+
+    .venv/bin/python bench/sim.py            # everything (a couple of minutes)
+    .venv/bin/python bench/sim.py --quick    # smaller batch, fewer repetitions
+
+1. ns per segment-step and simulated seconds per wall second, hominoid6 and segments12, one core.
+2. A batch of 1000 variants of a 1.5 s jump on 2 cores (goal: under 10 s), against the same
+   variants run one after another on one core.
+3. MuJoCo side by side (optional ``bench`` extra) on the same 6-link planar pendulum chain: the
+   wall time to simulate 1 s with every joint position within 1 mm of a converged reference.
+4. First-call latency in a fresh process with a warm numba cache (goal: under 1 s).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from sim import (AngleTracking, Pin, TorqueDrive, build_body, custom_body, initial_state,  # noqa: E402
+                 joint_angles, simulate, simulate_batch, standing_angles)
+
+
+def best_of(reps: int, fn):
+    """Smallest wall time (s) of ``reps`` calls, and the last result."""
+    best, out = math.inf, None
+    for _ in range(reps):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+BODIES = {m: build_body(m, mass_kg=70, height_m=1.78, sex="male") for m in ("hominoid6", "segments12")}
+
+
+def jump(model: str, approach=0.5, thrust=1.0, timing=0.0):
+    """A jump from a crouch: extend in 0.3 s (tracking plus a torque burst), fly, land, stand."""
+    body = BODIES[model]
+    stand = standing_angles(body)
+    crouch = stand.copy()
+    for name, deg in (("shank", 55), ("thigh", 140), ("trunk", 60), ("upper_arm", 150), ("forearm", 170)):
+        for side in ("", "_far"):
+            if name + side in body.segment_names:
+                crouch[body.index(name + side)] = math.radians(deg)
+    state = initial_state(body, crouch, com_velocity=(approach, 0.0))
+    t = np.linspace(0, 1.5, 151)
+    s = np.clip((t - timing) / 0.3, 0, 1)
+    s = s * s * (3 - 2 * s)
+    phi0, phi1 = joint_angles(body, crouch), joint_angles(body, stand)
+    track = AngleTracking(t, {j: phi0[i] + (phi1[i] - phi0[i]) * s for i, j in enumerate(body.joint_names)},
+                          natural_hz=10)
+    per_leg = 0.5 if model == "segments12" else 1.0
+    tq = {"knee": 400, "hip": -400, "ankle": -250, "shoulder": 100}
+    torques = {}
+    for j, v in tq.items():
+        for side in ("", "_far"):
+            if j + side in body.joint_names:
+                torques[j + side] = np.array([0, 1, 1, 0]) * v * thrust * per_leg
+    push = TorqueDrive(np.array([0, 0.05, 0.25, 0.32]) + timing, torques)
+    return body, state, [track, push]
+
+
+def single_core(reps: int) -> None:
+    print("1. one run of a 1.5 s jump, one core")
+    print(f"   {'model':<11}{'dt (µs)':>9}{'steps':>8}{'wall (ms)':>11}{'ns/seg-step':>13}{'sim s/wall s':>14}")
+    for model in ("hominoid6", "segments12"):
+        body, state, drive = jump(model)
+        simulate(body, state, drive, duration_s=0.05)  # load the compiled kernels
+        wall, r = best_of(reps, lambda: simulate(body, state, drive, duration_s=1.5))
+        steps = round(1.5 / r.dt_s)
+        print(f"   {model:<11}{r.dt_s * 1e6:>9.1f}{steps:>8d}{wall * 1e3:>11.1f}"
+              f"{wall / steps / len(body.segments) * 1e9:>13.1f}{1.5 / wall:>14.1f}"
+              f"   (jump height {r.metrics['jump_height_m']:.3f} m)")
+
+
+def batch(n: int, baseline_n: int) -> None:
+    print(f"2. a batch of {n} variants of a 1.5 s hominoid6 jump")
+    rng = np.random.default_rng(0)
+    runs = []
+    for _ in range(n):
+        body, state, drive = jump("hominoid6", approach=rng.uniform(0, 1.5), thrust=rng.uniform(0.7, 1.3),
+                                  timing=rng.uniform(0, 0.05))
+        runs.append({"body": body, "state": state, "drive": drive})
+    simulate_batch(runs[:2], duration_s=0.05, workers=2)
+    t = time.perf_counter()
+    results = simulate_batch(runs, duration_s=1.5, workers=2, on_error="keep")
+    wall2 = time.perf_counter() - t
+    failed = sum(not hasattr(r, "metrics") for r in results)
+    heights = [r.metrics["jump_height_m"] for r in results if hasattr(r, "metrics") and r.metrics["jump_height_m"]]
+    t = time.perf_counter()
+    simulate_batch(runs[:baseline_n], duration_s=1.5, workers=1)
+    wall1 = (time.perf_counter() - t) * n / baseline_n
+    print(f"   2 cores: {wall2:.2f} s for {n} ({wall2 / n * 1e3:.1f} ms each; goal < 10 s: "
+          f"{'met' if wall2 < 10 else 'NOT met'}); {failed} failed; jump heights "
+          f"{min(heights):.3f}-{max(heights):.3f} m")
+    print(f"   1 core, one after another: {wall1:.2f} s (from {baseline_n}); speed-up on 2 cores "
+          f"{wall1 / wall2:.2f}x")
+
+
+def chain_reference_mujoco(n_links, length, mass, phi0, duration, dt, integrator, samples):
+    """MuJoCo's planar hinge chain: joint positions (x, z) at the sample times, and the wall time."""
+    import mujoco
+
+    inertia = mass * length ** 2 / 12
+    body_xml = ""
+    for i in range(n_links):
+        pos = "0 0 0" if i == 0 else f"0 0 {-length}"
+        body_xml += (f'<body name="l{i}" pos="{pos}"><joint name="j{i}" type="hinge" axis="0 1 0"/>'
+                     f'<inertial pos="0 0 {-length / 2}" mass="{mass}" diaginertia="{inertia} {inertia} 1e-9"/>'
+                     f'<geom type="capsule" fromto="0 0 0 0 0 {-length}" size="0.01" contype="0" conaffinity="0"/>'
+                     f'<site name="tip{i}" pos="0 0 {-length}"/>')
+    body_xml += "</body>" * n_links
+    xml = (f'<mujoco><option timestep="{dt}" gravity="0 0 -9.81" integrator="{integrator}">'
+           f'<flag contact="disable"/></option><worldbody>{body_xml}</worldbody></mujoco>')
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    d.qpos[0] = -phi0  # a rotation about +y turns the hanging rod towards -x
+    mujoco.mj_forward(m, d)
+    per_sample = round(duration / samples / dt)
+    out = np.zeros((samples + 1, n_links, 2))
+    out[0] = d.site_xpos[:, [0, 2]]
+    t = time.perf_counter()
+    for k in range(1, samples + 1):
+        mujoco.mj_step(m, d, nstep=per_sample)
+        out[k] = d.site_xpos[:, [0, 2]]
+    return out, time.perf_counter() - t
+
+
+def chain_dem(n_links, length, mass, phi0, duration, samples, stiffness_scale, dt_s=None):
+    rod = dict(mass_kg=mass, com_from_proximal=0.5, inertia_kg_m2=mass * length ** 2 / 12)
+    segs = [dict(rod, name="l0", proximal="p0", distal="p1")]
+    segs += [dict(rod, name=f"l{i}", proximal=f"p{i}", distal=f"p{i + 1}", parent=f"l{i - 1}")
+             for i in range(1, n_links)]
+    body = custom_body(segs, {s["name"]: length for s in segs})
+    angles = np.full(n_links, phi0 + math.pi / 2)  # θ = φ + 90°: the axis runs distal to proximal
+    state = initial_state(body, angles, np.zeros(n_links), root_tail=(length * math.sin(phi0), -length * math.cos(phi0)),
+                          at_rest=("l0", "p0"))
+    from sim.dem.stiffness import joint_stiffness_n_m
+    k = stiffness_scale * joint_stiffness_n_m(body.mass_kg)
+
+    def go():
+        return simulate(body, state, None, duration_s=duration, output_hz=samples / duration, ground=None,
+                        pins=[Pin("l0", "p0", (0.0, 0.0))], joint_stiffness_n_m=k, dt_s=dt_s)
+
+    simulate(body, state, None, duration_s=0.01, output_hz=100, ground=None, pins=[Pin("l0", "p0", (0.0, 0.0))])
+    wall, r = best_of(3, go)
+    # the distal end of every link: its tail point, (0, 0) in its own frame
+    tails = r.positions - np.stack([np.cos(r.angles), np.sin(r.angles)], -1) * (length / 2)
+    return tails, wall, r.dt_s
+
+
+def mujoco_side_by_side() -> None:
+    print("3. MuJoCo side by side: 6-link planar pendulum chain (0.3 m, 1 kg rods, released at 60°), 1 s")
+    try:
+        import mujoco
+    except ImportError:
+        print("   skipped: MuJoCo is not installed (pip install '.[bench]')")
+        return
+    n, L, M, phi0, T, S = 6, 0.3, 1.0, math.radians(60), 1.0, 100
+    ref, _ = chain_reference_mujoco(n, L, M, phi0, T, 1e-6, "RK4", S)
+    ref2, _ = chain_reference_mujoco(n, L, M, phi0, T, 2e-6, "RK4", S)
+    print(f"   reference: MuJoCo {mujoco.__version__} RK4 at 1 µs (differs from 2 µs by "
+          f"{np.abs(ref - ref2).max() * 1e3:.2e} mm)")
+    best_mj = None
+    for integrator in ("Euler", "implicitfast", "RK4"):
+        for dt in (2e-3, 1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 5e-6):
+            pts, _ = chain_reference_mujoco(n, L, M, phi0, T, dt, integrator, S)
+            err = np.abs(pts - ref).max()
+            if err < 1e-3:
+                wall = min(chain_reference_mujoco(n, L, M, phi0, T, dt, integrator, S)[1] for _ in range(3))
+                print(f"   MuJoCo {integrator:<12} dt {dt * 1e6:7.1f} µs: error {err * 1e3:.3f} mm, "
+                      f"wall {wall * 1e3:8.2f} ms")
+                if best_mj is None or wall < best_mj[0]:
+                    best_mj = (wall, integrator, dt)
+                break
+        else:
+            print(f"   MuJoCo {integrator:<12} never under 1 mm down to 5 µs")
+    best_dem = None
+    for scale in (1, 3, 10, 30, 100):
+        pts, wall, dt = chain_dem(n, L, M, phi0, T, S, scale)
+        err = np.abs(pts - ref).max()
+        print(f"   DEM joints {scale:>3}x default stiffness, dt {dt * 1e6:6.1f} µs: error {err * 1e3:.3f} mm, "
+              f"wall {wall * 1e3:8.2f} ms")
+        if err < 1e-3 and (best_dem is None or wall < best_dem[0]):
+            best_dem = (wall, scale, dt)
+    if best_mj and best_dem:
+        print(f"   fastest under 1 mm: DEM {best_dem[0] * 1e3:.2f} ms vs MuJoCo {best_mj[0] * 1e3:.2f} ms "
+              f"({best_mj[1]}): ratio DEM/MuJoCo = {best_dem[0] / best_mj[0]:.2f}")
+    elif not best_dem:
+        print("   DEM did not reach 1 mm at any stiffness tried")
+
+
+def first_call() -> None:
+    print("4. first call in a fresh process, warm numba cache")
+    code = ("import time; t0 = time.perf_counter(); "
+            "from sim import build_body, initial_state, simulate; t1 = time.perf_counter(); "
+            "b = build_body('hominoid6', mass_kg=60, height_m=1.7, sex='female'); "
+            "r = simulate(b, initial_state(b), duration_s=0.1); t2 = time.perf_counter(); "
+            "print(f'{t1 - t0:.3f} {t2 - t1:.3f}')")
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, capture_output=True)  # warm
+    times = []
+    for _ in range(3):
+        out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, capture_output=True, text=True)
+        times.append([float(x) for x in out.stdout.split()])
+    imp, call = min(times, key=sum)
+    print(f"   import sim {imp:.3f} s + first simulate (0.1 s) {call:.3f} s = {imp + call:.3f} s "
+          f"(goal < 1 s: {'met' if imp + call < 1 else 'NOT met'})")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="a 200-variant batch, fewer repetitions")
+    args = ap.parse_args()
+    single_core(3 if args.quick else 5)
+    batch(200 if args.quick else 1000, 50 if args.quick else 200)
+    mujoco_side_by_side()
+    first_call()
+
+
+if __name__ == "__main__":
+    main()
