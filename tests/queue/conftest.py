@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from service.db import make_engine, session_factory
+from service.db import make_engine, read_only_sessions, session_factory
 from service.jobs.service import enqueue
 from service.models import Athlete, Club, Job, Jump
 from tests.conftest import make_settings
@@ -19,11 +19,22 @@ def settings(database_url, tmp_path):
 
 
 @pytest.fixture
-def db(settings):
-    """A session factory on the test database (each ``with db.begin() as s`` is one transaction)."""
+def engine(settings):
     engine = make_engine(settings.database_url)
-    yield session_factory(engine)
+    yield engine
     engine.dispose()
+
+
+@pytest.fixture
+def db(engine):
+    """A session factory on the test database (each ``with db.begin() as s`` is one transaction)."""
+    return session_factory(engine)
+
+
+@pytest.fixture
+def reads(engine):
+    """Read-only sessions: polling with them never takes SQLite's write lock from the workers."""
+    return read_only_sessions(engine)
 
 
 @pytest.fixture
@@ -54,11 +65,11 @@ def add_job(db, seed):
 
 
 @pytest.fixture
-def job_row(db):
+def job_row(reads):
     """``job_row(id) -> Job`` read fresh."""
 
     def _get(job_id: int) -> Job:
-        with db() as s:
+        with reads() as s:
             return s.get(Job, job_id)
 
     return _get

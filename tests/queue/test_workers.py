@@ -32,7 +32,7 @@ def _alive(pid: int) -> bool:
     return status.exists() and "zombie" not in status.read_text()
 
 
-def test_sigkill_a_worker_mid_job(settings, add_job, job_row, db, seed, workers, tmp_path):
+def test_sigkill_a_worker_mid_job(settings, add_job, job_row, reads, seed, workers, tmp_path):
     """The job is claimed again after the lease expires, succeeds, and leaves exactly one result row."""
     log = tmp_path / "starts.log"
     job_id = add_job("record", {"jump_id": seed["jump_id"], "log": str(log), "steps": 20, "sleep_s": 0.1})
@@ -48,7 +48,7 @@ def test_sigkill_a_worker_mid_job(settings, add_job, job_row, db, seed, workers,
     wait_for(lambda: job_row(job_id).status == "succeeded", timeout=30, what="the job to succeed")
     job = job_row(job_id)
     assert job.attempts == 2 and job.result["attempt"] == 2
-    with db() as s:
+    with reads() as s:
         rows = s.scalars(select(Analysis).where(Analysis.job_id == job_id)).all()
     assert len(rows) == 1 and rows[0].metrics == {"attempt": 2}
     assert [line.split()[2] for line in log.read_text().splitlines()] == ["1", "2"]
@@ -113,17 +113,17 @@ def test_sigterm_hands_the_job_back(settings, add_job, job_row, workers):
     assert job.status == "queued" and job.attempts == 0 and job.lease_owner is None
 
 
-def test_200_jobs_over_4_workers_run_exactly_once(settings, add_job, job_row, db, workers, tmp_path):
+def test_200_jobs_over_4_workers_run_exactly_once(settings, add_job, reads, workers, tmp_path):
     log = tmp_path / "runs.log"
     ids = [add_job("count", {"log": str(log)}) for _ in range(200)]
     workers(4)
-    with db() as s:
-        wait_for(
-            lambda: s.scalar(select(func.count()).select_from(Job).where(Job.status == "succeeded")) == 200 or s.rollback(),
-            timeout=90,
-            interval=0.2,
-            what="200 jobs",
-        )
+
+    def succeeded() -> int:
+        with reads() as s:
+            return s.scalar(select(func.count()).select_from(Job).where(Job.status == "succeeded"))
+
+    wait_for(lambda: succeeded() == 200, timeout=90, interval=0.2, what="200 jobs")
+    with reads() as s:
         jobs = s.scalars(select(Job)).all()
     assert all(j.status == "succeeded" and j.attempts == 1 for j in jobs)
     assert sorted(int(line) for line in log.read_text().split()) == ids
