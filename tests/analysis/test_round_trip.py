@@ -89,3 +89,30 @@ def test_ground_reaction_is_what_the_body_needs(trip):
     assert err < 0.05 * np.hypot(*need[sl][c].T).max()
     # in flight the ballistic CoM leaves no residual force at the root
     assert np.sqrt(np.mean(res.residual_force[sl][~c] ** 2)) < 0.05 * body.weight_n
+
+
+def test_with_a_force_plate_the_full_body_is_solved_from_the_ground_up(seg12):
+    """segments12, the support foot's ground force measured (the synthetic's exact one, on a plate)."""
+    from sim.inverse import cross2
+
+    body, sj, noisy = seg12
+    n = sj.t.size
+    F, M = ground_reaction_leftover(body, sj.com, sj.com_acc, sj.alpha, np.zeros((n, 2)))  # M about the origin
+    F, M = F * sj.contact[:, None], M * sj.contact
+    # a point on the force's line of action, the one nearest the toe (the plate's "centre of pressure")
+    toe = sj.markers["toe"]
+    size = np.hypot(F[:, 0], F[:, 1])
+    safe = np.maximum(size, 1e-9)
+    s = np.where(size > 1e-9, (cross2(toe, F) - M) / safe, 0.0)
+    cop = toe + s[:, None] * np.stack([-F[:, 1], F[:, 0]], 1) / safe[:, None]
+    plate = [{"segment": "foot", "t": sj.t.tolist(), "fx": F[:, 0].tolist(), "fy": F[:, 1].tolist(),
+              "cop_x": cop[:, 0].tolist(), "cop_y": cop[:, 1].tolist()}]
+    res = analyse_markers(MarkerSet.from_arrays(sj.t, noisy), Athlete(70.0, 1.80, "male"),
+                          {"model": "segments12", "external_forces": plate})
+    assert res.filter["forces_filtered"]
+    exact = joint_loads(body, sj.com, sj.com_acc, sj.alpha, sj.joint_points, sj.com[:, 0],
+                        [ExternalLoad("foot", F, np.zeros((n, 2)), M)])
+    sl = (sj.t >= 0) & (sj.t <= END + 1e-9)
+    for k, j in enumerate(body.joint_names):  # measured 1.3-3.7 % of the peak
+        rms = np.sqrt(np.mean((res.joint(j)[1] - exact.moment[:, k])[sl] ** 2))
+        assert rms < 0.05 * np.abs(exact.moment[sl, k]).max(), (j, rms)
