@@ -10,7 +10,9 @@ contact; from T on the CoM flies the parabola of gravity.  So the toe stays put 
 slides a few millimetres while the ground force fades smoothly to zero at toe-off.  (The angles are
 not tuned to keep that force pushing: in the round-trip test its vertical part turns negative, down
 to about -1.2 body weights, in the last 40 ms before toe-off, and the centre of pressure wanders
-off the foot.  The analysis relies on neither.)
+off the foot.  Nor is the angular momentum kept in the flight: the prescribed braking of the
+segments needs an outside moment, which the analysis reports as the root's residual.  The analysis
+relies on none of this.)
 Every point is r₀ + Σ R(θ_k) v_k along the chain; the CoM path is integrated on a 100 kHz grid,
 everything else is analytic.
 """
