@@ -11,6 +11,7 @@ from service.db import SessionDep
 from service.pagination import PageDep
 from service.simulations import service
 from service.simulations.schemas import SimulationCreate
+from service.storage import delete_after_commit
 
 router = APIRouter(prefix="/simulations", tags=["simulations"])
 MEDIA_TYPES = {"webm": "video/webm", "mp4": "video/mp4", "avi": "video/x-msvideo", "gif": "image/gif",
@@ -37,6 +38,15 @@ def get_simulations(club: CurrentClub, session: SessionDep, request: Request, pa
 def get_simulation(simulation_id: int, club: CurrentClub, session: SessionDep, request: Request) -> dict:
     sim = service.get_simulation(session, club_id=club.id, simulation_id=simulation_id)
     return service.simulation_to_dict(session, sim, request.app.state.storage)
+
+
+@router.delete("/{simulation_id}", status_code=204, summary="Delete a finished simulation with its result and pictures")
+def delete_simulation(simulation_id: int, club: CurrentClub, session: SessionDep) -> Response:
+    sim = service.get_simulation(session, club_id=club.id, simulation_id=simulation_id)
+    service.check_deletable(session, sim)
+    session.delete(sim)
+    delete_after_commit(session, [service.simulation_prefix(club.id, sim.id)])
+    return Response(status_code=204)
 
 
 def _file(request: Request, key: str) -> Response:

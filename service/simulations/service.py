@@ -110,6 +110,12 @@ def _check_source(session: Session, club_id: int, athlete: Athlete, req: Simulat
     if req.model != "skater3d" and analysed != req.model:
         raise _invalid(f"Jump {jump.id} was analysed with model {analysed!r}; simulate it with that model or "
                        f"analyse it again with {req.model!r}.", "model_mismatch")
+    if req.from_jump.t_start is not None:
+        t = json.loads(session.info["storage"].get_bytes(analysis.data_key)).get("t") or []
+        if len(t) < 4 or not t[0] <= req.from_jump.t_start <= t[-3]:
+            span = f"{t[0]:g} to {t[-3]:g} s" if len(t) >= 4 else "too short to start from"
+            raise _invalid(f"from_jump.t_start = {req.from_jump.t_start:g} s is outside the analysed record of jump "
+                           f"{jump.id} ({span}); leave it out to start at the take-off.", "t_start_out_of_range")
     return analysis.id
 
 
@@ -215,6 +221,14 @@ def list_simulations(session: Session, *, club_id: int, athlete_id: int | None, 
     total = session.scalar(select(func.count()).select_from(Simulation).where(*where)) or 0
     rows = session.scalars(select(Simulation).where(*where).order_by(Simulation.id.desc()).limit(limit).offset(offset))
     return list(rows), total
+
+
+def check_deletable(session: Session, sim: Simulation) -> None:
+    """A 409 while the simulation's job is still queued or running (cancel it first)."""
+    job = session.get(Job, sim.job_id) if sim.job_id is not None else None
+    if job is not None and job.status in ("queued", "running"):
+        raise ApiError(409, "simulation_running", f"Simulation {sim.id} is still {job.status}; cancel its job "
+                       f"(POST /api/v1/jobs/{job.id}/cancel) before deleting it.")
 
 
 def artifact_urls(sim: Simulation) -> dict[str, str]:

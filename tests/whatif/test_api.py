@@ -81,6 +81,9 @@ def test_template_variant_end_to_end_with_pictures(client, club, athlete, drain)
     assert png.status_code == 200 and Image.open(io.BytesIO(png.content)).format == "PNG"
     missing = client.get(f"/api/v1/simulations/{sim_id}/animation?of=markers", headers=headers)
     assert missing.status_code == 404 and "artifact_not_found" in missing.text
+    assert client.delete(f"/api/v1/simulations/{sim_id}", headers=headers).status_code == 204
+    assert client.get(f"/api/v1/simulations/{sim_id}", headers=headers).status_code == 404
+    assert client.get(body["artifacts"]["animation_video"], headers=headers).status_code == 404
 
 
 def test_from_jump_reproduces_its_analysis_and_shows_markers(app, client, club, athlete, jump, drain):
@@ -95,6 +98,12 @@ def test_from_jump_reproduces_its_analysis_and_shows_markers(app, client, club, 
     assert rep["com_max_error_m"] < 0.02 and rep["worst_joint_angle_rms_deg"] < 3.0
     assert body["result"]["metrics"]["takeoff_velocity_y_m_s"] > body["result"]["baseline_metrics"]["takeoff_velocity_y_m_s"]
     assert "markers_over_baseline_video" in body["artifacts"]
+    late = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], **SHORT,
+                                  "from_jump": {"jump_id": jump["id"], "t_start": 30.0}})
+    assert late.status_code == 422 and "t_start_out_of_range" in late.text
+    other_model = post(client, headers, {"model": "segments12", "athlete_id": athlete["id"], **SHORT,
+                                         "from_jump": {"jump_id": jump["id"]}})
+    assert other_model.status_code == 422 and "model_mismatch" in other_model.text
     gif = client.get(f"/api/v1/simulations/{body['id']}/animation?format=gif&of=markers", headers=headers)
     assert gif.status_code == 200 and gif.headers["content-type"] == "image/gif"
 
@@ -216,7 +225,9 @@ def test_cancelled_sweep_computes_nothing_and_lists(app, client, club, athlete, 
     drain()
     body = client.get(f"/api/v1/simulations/{sim_id}", headers=headers).json()
     assert body["status"] == "cancelled" and "result" not in body
+    queued = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump", **SHORT})
+    assert client.delete(f"/api/v1/simulations/{queued.json()['id']}", headers=headers).status_code == 409
     chunks = [j for j in client.get("/api/v1/jobs?kind=sweep", headers=headers).json()["items"]]
     assert len(chunks) == 2 and all(j["result"]["computed"] is False for j in chunks)
     listed = client.get(f"/api/v1/simulations?athlete_id={athlete['id']}", headers=headers).json()
-    assert listed["total"] == 1 and listed["items"][0]["id"] == sim_id and "result" not in listed["items"][0]
+    assert listed["total"] == 2 and listed["items"][1]["id"] == sim_id and "result" not in listed["items"][1]
