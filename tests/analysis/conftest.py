@@ -1,10 +1,24 @@
-"""Shared synthetic trials for the analysis tests."""
+"""Shared synthetic trials and reference data for the analysis tests."""
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from sim.body import build_body
 
 from .synthetic import synthetic_jump
+
+def shared_data(*parts: str) -> Path:
+    """A reference data file or folder of ``shared/data`` (JUMPLAB_SHARED_DATA, the checkout's
+    ``shared/data``, or /work/shared/data); the test is skipped, saying so, where it is absent."""
+    roots = [os.environ.get("JUMPLAB_SHARED_DATA"), Path(__file__).resolve().parents[2] / "shared" / "data",
+             "/work/shared/data"]
+    for root in roots:
+        if root and (Path(root) / Path(*parts)).exists():
+            return Path(root) / Path(*parts)
+    pytest.skip(f"reference data shared/data/{'/'.join(parts)} not found (set JUMPLAB_SHARED_DATA)")
+
 
 #: segment -> (touch-down angle deg, angular velocity before the push deg/s, at toe-off deg/s)
 SEGMENTS12_MOTION = {

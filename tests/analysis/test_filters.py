@@ -1,18 +1,17 @@
 """Filtering and differentiation: Pezzack's benchmark, residual analysis, gaps."""
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from sim.filters import first_derivative, lowpass, residual_cutoff, second_derivative
 
-PEZZACK = Path("/work/shared/data/pezzack/Pezzack.txt")
+from .conftest import shared_data
+
 DT = 0.0201
 
 
 @pytest.fixture(scope="module")
 def pezzack():
-    return np.loadtxt(PEZZACK, skiprows=6).T  # time, raw angle, noisy angle, measured acceleration
+    return np.loadtxt(shared_data("pezzack", "Pezzack.txt"), skiprows=6).T  # time, raw angle, noisy angle, measured acceleration
 
 
 @pytest.mark.parametrize("column,limit", [(1, 5.0), (2, 5.5)])

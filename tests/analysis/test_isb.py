@@ -9,8 +9,6 @@ The answers are withheld, so the analysis is checked for what physics guarantees
 * with the ISB page's protocol (every 50th sample, 200 Hz, here 1 mm of noise), the filtered
   analysis recovers the noise-free loads within 5 % of their peak (RMS).
 """
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -18,7 +16,8 @@ from sim.analysis import MarkerSet, analyse_markers
 from sim.filters import first_derivative
 from sim.inverse import GRAVITY, cross2
 
-DATA = Path("/work/shared/data/isb_invdyn_vandenbogert")
+from .conftest import shared_data
+
 FS = 10_000.0
 CHAIN = {"segments": [
     {"name": "thigh", "proximal": "hip", "distal": "knee", "mass_kg": 6.85,
@@ -30,8 +29,8 @@ CHAIN = {"segments": [
 
 
 def load():
-    kin = np.loadtxt(DATA / "all.kin")
-    frc = np.loadtxt(DATA / "all.frc")
+    kin = np.loadtxt(shared_data("isb_invdyn_vandenbogert", "all.kin"))
+    frc = np.loadtxt(shared_data("isb_invdyn_vandenbogert", "all.frc"))
     xy = {m: kin[:, 2 * i:2 * i + 2] for i, m in enumerate(["hip", "knee", "ankle", "toe"])}
     return np.arange(kin.shape[0]) / FS, xy, frc
 

@@ -6,17 +6,14 @@ filter, A3 the book's segment kinematics.  Frames 1-5 and 102-106 are left out: 
 a longer record, so its end frames differ (up to 6 mm).  The book's moments are withheld (blind
 check), so the loads are checked for what walking must show.
 """
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from sim.analysis import Athlete, MarkerSet, analyse_markers
 from sim.filters import lowpass
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "winter" / "csv"
-if not DATA.exists():
-    DATA = Path("/work/shared/data/winter/csv")
+from .conftest import shared_data
+
 M = 56.7
 FS = 105 / 1.501  # the README: 106 frames over 1.501 s
 MARKERS = ["ribcage", "hip", "knee", "fibula", "ankle", "heel", "mt5", "toe"]
@@ -24,7 +21,7 @@ INTERIOR = slice(5, -5)
 
 
 def table(name):
-    return np.genfromtxt(DATA / name, delimiter=",", names=True, dtype=None, encoding=None)
+    return np.genfromtxt(shared_data("winter", "csv", name), delimiter=",", names=True, dtype=None, encoding=None)
 
 
 @pytest.fixture(scope="module")
