@@ -249,6 +249,10 @@ class Worker:
         """Work until asked to stop (or after ``max_jobs``); answers the number of jobs run."""
         log.info("worker %s started on %s", os.getpid(), make_url(self.settings.database_url).render_as_string())
         try:
+            try:
+                self._listen()
+            except Exception:
+                log.warning("cannot LISTEN for new jobs; polling every %s s", self.settings.worker_poll_s, exc_info=True)
             while not self.stop_requested.is_set() and (max_jobs is None or self.jobs_done < max_jobs):
                 try:
                     claim = claim_next(self.engine, self.settings)
@@ -269,6 +273,17 @@ class Worker:
             self.engine.dispose()
         return self.jobs_done
 
+    def _listen(self) -> None:
+        """On PostgreSQL: open the connection that LISTENs for new jobs (before the first claim,
+        so that no NOTIFY falls between a claim that found nothing and the wait)."""
+        if self.engine.dialect.name != "postgresql" or self._listener is not None:
+            return
+        import psycopg
+
+        conninfo = make_url(self.settings.database_url).set(drivername="postgresql").render_as_string(hide_password=False)
+        self._listener = psycopg.connect(conninfo, autocommit=True)
+        self._listener.execute(f"LISTEN {queue.NOTIFY_CHANNEL}")
+
     def _wait_for_work(self) -> None:
         """Sleep until the poll interval passes, a NOTIFY arrives (PostgreSQL) or stop is asked."""
         timeout = self.settings.worker_poll_s
@@ -276,12 +291,7 @@ class Worker:
             self.stop_requested.wait(timeout)
             return
         try:
-            if self._listener is None:
-                import psycopg
-
-                conninfo = make_url(self.settings.database_url).set(drivername="postgresql").render_as_string(hide_password=False)
-                self._listener = psycopg.connect(conninfo, autocommit=True)
-                self._listener.execute(f"LISTEN {queue.NOTIFY_CHANNEL}")
+            self._listen()
             for _ in self._listener.notifies(timeout=timeout, stop_after=1):
                 pass
         except Exception:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from sqlalchemy import inspect
@@ -36,7 +37,7 @@ def test_models_match_migrations(database_url):
 
 def test_sqlite_pragmas(settings):
     if not settings.is_sqlite:
-        return
+        pytest.skip("SQLite pragmas")
     engine = make_engine(settings.database_url)
     try:
         with engine.connect() as conn:
