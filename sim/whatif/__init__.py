@@ -1,7 +1,24 @@
 """What-if simulations from a filmed jump or a template: variations, sweeps, optimisation, comparison.
 
-Pure numerics on top of :mod:`sim.simulation` (no web, database or files).  ``variations`` names and
-bounds what a coach may change, ``baseline`` builds the initial state and joint drive from an
-analysis (or a template), ``apply`` turns variations into a changed state and drive, ``sweep`` and
-``optimise`` run many variants, ``compare`` lays results side by side.
+Pure numerics on top of :mod:`sim.simulation` (no web, database or files)::
+
+    from sim.body import build_body
+    from sim.whatif.baseline import from_template, reproduction
+    from sim.whatif.apply import varied_setup
+    from sim.whatif.engine import simulate
+    from sim.whatif.variations import validate_variations
+
+    body = build_body("hominoid6", mass_kg=62, height_m=1.70, sex="female")
+    baseline, film = from_template(body, "long_jump", duration_s=1.2)   # or from_analysis(body, analysis)
+    base = simulate(baseline.setup, duration_s=1.2, output_hz=200)
+    v = validate_variations({"approach_speed_scale": 1.1}, model=body.model, duration_s=1.2,
+                            joints=body.joint_names, segments=body.segment_names)
+    variant = simulate(varied_setup(baseline, v), duration_s=1.2, output_hz=200)
+    variant.metrics["horizontal_distance_m"] - base.metrics["horizontal_distance_m"]
+
+Modules: ``variations`` (names, bounds, validation), ``baseline`` (initial state and joint drive
+from an analysis; templates; reproduction errors), ``apply`` (variations → changed state and
+drive), ``engine`` (the one call into the simulator), ``sweep`` (grid/list expansion, batches, best
+rows), ``optimise`` (COBYLA under a joint-load limit), ``compare`` (side-by-side metrics, curves
+aligned at take-off, joint load peaks), ``posture`` (body pose from angles and CoM).
 """

@@ -231,3 +231,22 @@ def test_cancelled_sweep_computes_nothing_and_lists(app, client, club, athlete, 
     assert len(chunks) == 2 and all(j["result"]["computed"] is False for j in chunks)
     listed = client.get(f"/api/v1/simulations?athlete_id={athlete['id']}", headers=headers).json()
     assert listed["total"] == 2 and listed["items"][1]["id"] == sim_id and "result" not in listed["items"][1]
+
+
+def test_optimisation_through_the_api(client, club, drain):
+    _, headers = club
+    skater = client.post("/api/v1/athletes", headers=headers, json={
+        "name": "Ola Loop", "discipline": "figure_skating", "sex": "female", "height_m": 1.70, "mass_kg": 62.0}).json()
+    body = {"model": "hominoid6", "athlete_id": skater["id"], "template": "skating_jump", "animation": False, **SHORT,
+            "optimise": {"objective": "jump_height_m", "parameters": {"thrust_scale.knee": [0.8, 1.4]},
+                         "max_joint_load_increase": 0.2, "max_evaluations": 12}}
+    bad = post(client, headers, {**body, "optimise": {**body["optimise"], "parameters": {"thrust_scale.knee": [0.8, 3.0]}}})
+    assert bad.status_code == 422 and "0 to 1.5" in bad.text
+    r = post(client, headers, body)
+    assert r.status_code == 202, r.text
+    drain()
+    res = finished(client, headers, r.json()["id"])["result"]
+    opt = res["optimisation"]
+    assert opt["optimum"]["value"] >= opt["baseline_value"] and opt["optimum"]["max_load_ratio"] <= 1.2
+    assert 0 < len(opt["path"]) == opt["evaluations"] <= 13
+    assert res["metrics"]["jump_height_m"] == pytest.approx(opt["optimum"]["value"])
