@@ -104,6 +104,27 @@ def find_blobs(frame: np.ndarray, colour: HsvRange, rect: tuple[int, int, int, i
     return [Blob(float(b[0]), float(b[1]), float(b[2]), float(b[3]), bool(b[4])) for b in found]
 
 
+def find_blobs_everywhere(frame: np.ndarray, colour: HsvRange, *, stride: int = 3, reach_px: int = 30,
+                          **checks) -> list[Blob]:
+    """``find_blobs`` over the whole frame, fast: the colour is first looked for on a grid of every
+    ``stride``-th pixel (a marker is wider than that), then blobs are measured in windows of
+    ``reach_px`` around the hits. ``checks`` are ``find_blobs``'s keyword arguments."""
+    height, width = frame.shape[:2]
+    hits = hsv_mask_fast(frame[::stride, ::stride], colour)
+    ys, xs = np.nonzero(hits)
+    blobs: list[Blob] = []
+    covered: list[tuple[int, int, int, int]] = []
+    for y, x in zip(ys * stride, xs * stride):
+        if any(x0 + 8 <= x < x1 - 8 and y0 + 8 <= y < y1 - 8 for x0, y0, x1, y1 in covered):
+            continue
+        rect = (max(x - reach_px, 0), max(y - reach_px, 0), min(x + reach_px + 1, width), min(y + reach_px + 1, height))
+        covered.append(rect)
+        for b in find_blobs(frame, colour, rect, **checks):
+            if not any(abs(b.x - o.x) < 0.5 and abs(b.y - o.y) < 0.5 for o in blobs):
+                blobs.append(b)
+    return blobs
+
+
 def _division_tables() -> tuple[np.ndarray, np.ndarray]:
     """OpenCV's fixed-point (12-bit) tables: 255 * 2^12 / v for S and 180 * 2^12 / (6 diff) for H."""
     i = np.arange(256, dtype=np.float64)
@@ -264,11 +285,20 @@ _NEAR, _RING, _APART = _offsets(5), _offsets(9), _offsets(3)
 
 @njit(cache=True, nogil=True)
 def _dilate_into(mark: np.ndarray, src: np.ndarray, offsets: np.ndarray) -> None:
-    """mark |= dilation of the boolean image ``src`` by the structuring element ``offsets``."""
+    """mark |= dilation of the boolean image ``src`` by the (disc-like) structuring element ``offsets``.
+
+    Only the pixels of ``src`` on its edge (with a 4-neighbour outside it) are spread: the nearest
+    ``src`` pixel of any pixel outside lies on that edge, so for a disc-like element the result is
+    the same as spreading every pixel, at a fraction of the cost. ``src`` itself is marked.
+    """
     h, w = src.shape
     for y in range(h):
         for x in range(w):
             if src[y, x]:
+                mark[y, x] = True
+                if (0 < y < h - 1 and 0 < x < w - 1 and src[y - 1, x] and src[y + 1, x]
+                        and src[y, x - 1] and src[y, x + 1]):
+                    continue
                 for k in range(offsets.shape[0]):
                     yy, xx = y + offsets[k, 0], x + offsets[k, 1]
                     if 0 <= yy < h and 0 <= xx < w:

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from worker.vision.detect import BLOB_MARGIN_PX, Blob, HsvRange, find_blobs
+from worker.vision.detect import BLOB_MARGIN_PX, Blob, HsvRange, find_blobs, find_blobs_everywhere
 from worker.vision.errors import ExtractionRequestError
 
 
@@ -163,7 +163,7 @@ def seed_detections(frame: np.ndarray, specs: list[MarkerSpec], seeds: dict[str,
                 raise ExtractionRequestError(
                     f"markers {', '.join(shared)} share one colour: give seed_positions_px for each of them",
                     field="seed_positions_px", code="seeds_required")
-            blobs = find_blobs(frame, spec.colour, (0, 0, width, height), min_area_px=settings.min_area_px)
+            blobs = find_blobs_everywhere(frame, spec.colour, min_area_px=settings.min_area_px)
             if not blobs:
                 raise ExtractionRequestError(
                     f"no blob of marker {spec.name!r}'s colour is in the seed frame: check hsv_low/hsv_high "
@@ -282,8 +282,7 @@ class Tracker:
         """Look for lost markers in the whole frame, away from the markers of their colour still seen."""
         st = self.settings
         colour = self.states[lost[0]].spec.colour
-        blobs = find_blobs(frame, colour, (0, 0, self.width, self.height), min_area_px=st.min_area_px,
-                           weights=self.weights[colour])
+        blobs = find_blobs_everywhere(frame, colour, min_area_px=st.min_area_px, weights=self.weights[colour])
         taken = [out.xy[k] for k in members if np.isfinite(out.xy[k, 0])]
         taken += [self.states[k].prediction(self.step_index) for k in members
                   if k not in lost and not np.isfinite(out.xy[k, 0])]
