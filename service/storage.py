@@ -45,6 +45,7 @@ class Storage(Protocol):
     def delete_prefix(self, prefix: str) -> None: ...
     def size(self, key: str) -> int: ...
     def local_path(self, key: str) -> contextlib.AbstractContextManager[Path]: ...
+    def file_path(self, key: str) -> Path | None: ...
 
 
 class LocalStorage:
@@ -131,6 +132,11 @@ class LocalStorage:
             raise StorageError(f"no object {key!r}")
         yield path
 
+    def file_path(self, key: str) -> Path | None:
+        """The object's own file (to serve it with Range support), or None where missing."""
+        path = self._path(key)
+        return path if path.is_file() else None
+
 
 class S3Storage:
     """Objects in an S3 bucket (AWS, MinIO, ...) under an optional prefix."""
@@ -209,6 +215,10 @@ class S3Storage:
             if self._missing(exc):
                 raise StorageError(f"no object {key!r}") from None
             raise
+
+    def file_path(self, key: str) -> Path | None:
+        """Objects in S3 have no local file."""
+        return None
 
     @contextlib.contextmanager
     def local_path(self, key: str) -> Iterator[Path]:

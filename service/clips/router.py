@@ -6,7 +6,7 @@ from typing import Annotated
 
 import cv2
 from fastapi import APIRouter, Path, Query, Request
-from fastapi.responses import Response, StreamingResponse
+from fastapi.responses import FileResponse, Response, StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
 from service.auth import BearerCredentials, CurrentClub, club_for_credentials
@@ -97,12 +97,16 @@ def get_clip_file(jump_id: int, club: CurrentClub, session: SessionDep, request:
     clip = get_clip(session, get_jump(session, club_id=club.id, jump_id=jump_id))
     storage: Storage = request.app.state.storage
     ext = {"video/x-msvideo": "avi", "video/mp4": "mp4", "video/quicktime": "mov", "video/x-matroska": "mkv"}.get(clip.content_type, "bin")
+    filename = f"jump-{jump_id}.{ext}"
+    path = storage.file_path(clip.storage_key)
+    if path is not None:  # local storage: Range requests work (a <video> element can seek)
+        return FileResponse(path, media_type=clip.content_type, filename=filename, headers={"ETag": f'"{clip.sha256}"'})
     return StreamingResponse(
         _chunks(storage, clip.storage_key),
         media_type=clip.content_type,
         headers={
             "Content-Length": str(clip.size_bytes),
-            "Content-Disposition": f'attachment; filename="jump-{jump_id}.{ext}"',
+            "Content-Disposition": f'attachment; filename="{filename}"',
             "ETag": f'"{clip.sha256}"',
         },
     )

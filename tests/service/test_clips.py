@@ -46,6 +46,8 @@ def test_upload_probe_ingest_and_frames(client, club, jump, make_clip, drain, ap
 
     download = client.get(f"/api/v1/jumps/{jump['id']}/clip", headers=headers)
     assert download.status_code == 200 and download.content == data and download.headers["content-type"] == "video/x-msvideo"
+    part = client.get(f"/api/v1/jumps/{jump['id']}/clip", headers={**headers, "Range": "bytes=100-199"})
+    assert part.status_code == 206 and part.content == data[100:200]
 
     frame = client.get(f"/api/v1/jumps/{jump['id']}/clip/frames/11.png", headers=headers)
     assert frame.status_code == 200 and frame.headers["content-type"] == "image/png"
