@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import subprocess
 import sys
 import time
@@ -90,9 +91,9 @@ def batch(n: int, baseline_n: int) -> None:
                                   timing=rng.uniform(0, 0.05))
         runs.append({"body": body, "state": state, "drive": drive})
     simulate_batch(runs[:2], duration_s=0.05, workers=2)
-    t = time.perf_counter()
+    t, cpu = time.perf_counter(), time.process_time()
     results = simulate_batch(runs, duration_s=1.5, workers=2, on_error="keep")
-    wall2 = time.perf_counter() - t
+    wall2, cpu2 = time.perf_counter() - t, time.process_time() - cpu
     failed = sum(not hasattr(r, "metrics") for r in results)
     heights = [r.metrics["jump_height_m"] for r in results if hasattr(r, "metrics") and r.metrics["jump_height_m"]]
     t = time.perf_counter()
@@ -103,6 +104,8 @@ def batch(n: int, baseline_n: int) -> None:
           f"{min(heights):.3f}-{max(heights):.3f} m")
     print(f"   1 core, one after another: {wall1:.2f} s (from {baseline_n}); speed-up on 2 cores "
           f"{wall1 / wall2:.2f}x")
+    print(f"   CPU time of the 2-core batch: {cpu2:.2f} s ({cpu2 / n * 1e3:.1f} ms per variant): "
+          f"{cpu2 / 2:.2f} s of wall time on two otherwise idle cores")
 
 
 def chain_reference_mujoco(n_links, length, mass, phi0, duration, dt, integrator, samples):
@@ -219,6 +222,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="a 200-variant batch, fewer repetitions")
     args = ap.parse_args()
+    load = os.getloadavg()[0]
+    print(f"{os.cpu_count()} cores, load average {load:.2f} at the start"
+          + (" (busy machine: wall times are inflated)" if load > 0.5 * (os.cpu_count() or 1) else ""))
     single_core(3 if args.quick else 5)
     batch(200 if args.quick else 1000, 50 if args.quick else 200)
     mujoco_side_by_side()

@@ -5,12 +5,16 @@ the segment ends whose force grows incrementally (eqs 3-11); muscle torques act 
 equal and opposite on the two segments; the feet touch the floor at heel and toe.  A notebook
 session reads::
 
-    from sim import build_body, initial_state, AngleTracking, TorqueDrive, Ground, simulate
+    from sim import AngleTracking, Ground, TorqueDrive, build_body, initial_state, simulate, standing_angles
+
     body = build_body("hominoid6", mass_kg=60, height_m=1.65, sex="female")
-    state = initial_state(body, com_velocity=(2.0, 0.0))
-    drive = [AngleTracking.hold(body, state.angles), TorqueDrive([0, 0.2], {"knee": [0, 300]})]
-    result = simulate(body, state, drive, duration_s=1.5, ground=Ground.ice())
-    result.metrics["jump_height_m"], result.com[-1], result.joint("knee")["fy"].max()
+    state = initial_state(body, {"shank": 0.96, "thigh": 2.44, "trunk": 1.05}, com_velocity=(1.0, 0.0))
+    stand = standing_angles(body)
+    extend = AngleTracking.from_segment_angles(   # straighten up in 0.3 s, then hold
+        body, [0.0, 0.3], {s: [state.angles[i], stand[i]] for i, s in enumerate(body.segment_names)})
+    push = TorqueDrive([0, 0.05, 0.25, 0.32], {"knee": [0, 350, 350, 0], "hip": [0, -350, -350, 0]})
+    result = simulate(body, state, [extend, push], duration_s=0.6, ground=Ground.track())
+    result.metrics["jump_height_m"], result.events["takeoff"], result.joint("knee")["fy"]
 
 Two increment schemes for the joint springs (``scheme``):
 
@@ -21,7 +25,8 @@ Two increment schemes for the joint springs (``scheme``):
 ``"paper"``
     exactly eqs 5 and 7: the increment is k × the relative end-point velocity × Δt and the
     dashpot acts on the whole relative velocity.  Its forces are not along the gap, and angular
-    momentum drifts at first order in Δt (1-5 % over a flight): kept to reproduce the paper.
+    momentum drifts at first order in Δt (0.2 % over a 1 s spinning flight at the default step,
+    more with longer steps): kept to reproduce the paper and to show the difference.
 """
 from __future__ import annotations
 
@@ -179,7 +184,8 @@ def simulate(body: Body, state: State, drive: TorqueDrive | AngleTracking | Sequ
     joint_limits: ``"anatomical"`` (default; built-in models only), None, or
         ``{joint: (lowest, highest)}`` in rad of φ = θ_child − θ_parent.
     pins: joints to the world (:class:`Pin`), e.g. a pendulum's pivot.
-    contact_points: (segment, point) that touch the floor; default every heel and toe.
+    contact_points: (segment, point) that can touch the floor; default every named point once
+        (heels and toes carry the body; a body that falls lies on the floor).
     joint_stiffness_n_m, joint_damping_ratio: override the springs derived from the body mass.
     progress: called with the fraction done (0…1); cancel: Event or callable (between chunks).
     Raises ValueError for bad input, :class:`SimulationError` when the state explodes (naming the

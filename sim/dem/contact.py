@@ -1,4 +1,4 @@
-"""Ground contact: heel and toe (or blade) points against a flat floor.
+"""Ground contact: the body's named points (heel and toe, or the blade, on the feet) against a flat floor.
 
 Each contact point that sinks below the floor feels a normal spring-dashpot force (never pulling)
 and a tangential force from a spring that accumulates the point's sliding, capped by Coulomb
@@ -72,11 +72,13 @@ class Ground:
 
 
 def default_contact_points(body: Body) -> list[tuple[str, str]]:
-    """(segment, point) of every heel and toe: the points that touch the floor."""
-    out = []
+    """(segment, point) of every named point, each once: heels and toes carry the body, and a
+    body that falls over lies on the floor (knees, hips, hands, head) instead of sinking through."""
+    out, seen = [], set()
     for s in body.segments:
         for p in s.points:
-            if p.startswith(("heel", "toe")):
+            if p not in seen:
+                seen.add(p)
                 out.append((s.name, p))
     return out
 

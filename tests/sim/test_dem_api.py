@@ -102,3 +102,20 @@ def test_state_from_markers_reassembles_the_pose(body):
     again = state_from_markers(body, markers)
     np.testing.assert_allclose(again.angles, state.angles, atol=1e-12)
     np.testing.assert_allclose(again.positions, state.positions, atol=1e-12)
+
+
+def test_the_notebook_example_jumps():
+    from sim import standing_angles
+
+    body = build_body("hominoid6", mass_kg=60, height_m=1.65, sex="female")
+    state = initial_state(body, {"shank": 0.96, "thigh": 2.44, "trunk": 1.05}, com_velocity=(1.0, 0.0))
+    stand = standing_angles(body)
+    extend = AngleTracking.from_segment_angles(
+        body, [0.0, 0.3], {s: [state.angles[i], stand[i]] for i, s in enumerate(body.segment_names)})
+    push = TorqueDrive([0, 0.05, 0.25, 0.32], {"knee": [0, 350, 350, 0], "hip": [0, -350, -350, 0]})
+    result = simulate(body, state, [extend, push], duration_s=0.6, ground=Ground.track())
+    m = result.metrics
+    assert m["jump_height_m"] > 0.05 and m["flight_time_s"] > 0.15 and m["flight_observed"]
+    assert result.events["takeoff"]["t_s"] < m["landing_time_s"]
+    assert result.events["takeoff"]["com_velocity"][1] > 1.0  # m/s upwards
+    assert result.com[:, 1].min() > 0.5  # it lands on its feet
