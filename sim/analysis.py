@@ -24,7 +24,7 @@ import numpy as np
 from . import anthropometry as anth
 from .body import MODELS, Body, build_body, custom_body
 from .filters import DEFAULT_ORDER, lowpass, min_run_samples, residual_cutoff
-from .inverse import ExternalLoad, JointLoads, cross2, ground_reaction_leftover, joint_loads, joint_powers
+from .inverse import ExternalLoad, cross2, ground_reaction_leftover, joint_loads, joint_powers
 from .kinematics import (Kinematics, chain_lengths, length_warnings, marker_reads, measured_lengths,
                          optional_markers, segment_kinematics)
 from .metrics import jump_metrics
