@@ -54,7 +54,6 @@ class RawRun:
     contact_forces: np.ndarray
     events: np.ndarray
     final: State
-    final_springs: np.ndarray
 
 
 def time_step(model: DemModel, output_hz: float, dt_s: float | None = None) -> tuple[float, int]:
@@ -142,7 +141,7 @@ def run(model: DemModel, state: State, *, duration_s: float, output_hz: float,
             progress(done / n_steps)
     final = State(pos, th, vel, om, t0 + n_steps * dt)
     return RawRun(dt, out["t"], out["pos"], out["th"], out["vel"], out["om"], out["jf"], out["jm"],
-                  out["cf"], events[: n_events[0]].copy(), final, spring)
+                  out["cf"], events[: n_events[0]].copy(), final)
 
 
 def joint_gaps(model: DemModel, positions: np.ndarray, angles: np.ndarray) -> np.ndarray:

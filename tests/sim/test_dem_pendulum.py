@@ -82,4 +82,4 @@ def test_small_swing_frequencies(mode, expected):
     omega = expected * np.sqrt(G / L)
     r, phi = swing(body, np.radians(0.5) * shape, duration=4 * 2 * np.pi / omega + 0.05)
     w_sim = 2 * np.pi / period(r.t, phi[:, 0]) / np.sqrt(G / L)
-    assert w_sim == pytest.approx(expected, rel=2e-3)
+    assert w_sim == pytest.approx(expected, rel=5e-4)

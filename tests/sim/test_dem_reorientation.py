@@ -1,7 +1,6 @@
 """With zero angular momentum a 3-link chain can turn itself by a closed cycle of shape changes
 (the falling cat); a 2-link chain cannot: its orientation is a function of its one shape angle."""
 import numpy as np
-import pytest
 
 from sim.body import custom_body
 from sim.simulation import AngleTracking, initial_state, simulate
