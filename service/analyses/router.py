@@ -1,7 +1,7 @@
 """/api/v1/jumps/{id}/analyses, /api/v1/jumps/{id}/analysis (+ its plots)."""
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from fastapi import APIRouter, Query, Request, Response
 
@@ -30,11 +30,18 @@ def get_analyses(jump_id: int, club: CurrentClub, session: SessionDep, page: Pag
     return page.wrap([service.analysis_summary(a) for a in rows], total)
 
 
-@router.get("/analysis", summary="The jump's analysis (the newest unless analysis_id is given)")
+@router.get("/analysis", summary="The jump's analysis (the newest unless analysis_id is given)",
+            responses={200: {"content": {"application/json": {}, "text/csv": {}}}})
 def get_analysis(jump_id: int, club: CurrentClub, session: SessionDep, request: Request,
-                 analysis_id: AnalysisId = None) -> dict:
+                 analysis_id: AnalysisId = None,
+                 format: Annotated[Literal["json", "csv"], Query(
+                     description="json (the contract's shape) or csv (one row per frame)")] = "json"):
     a = service.get_analysis(session, club_id=club.id, jump_id=jump_id, analysis_id=analysis_id)
-    return service.analysis_document(request.app.state.storage, a)
+    doc = service.analysis_document(request.app.state.storage, a)
+    if format == "csv":
+        return Response(service.analysis_csv(doc), media_type="text/csv; charset=utf-8",
+                        headers={"Content-Disposition": f'attachment; filename="jump-{jump_id}-analysis-{a.id}.csv"'})
+    return doc
 
 
 @router.get("/analysis/plots/{name}.png", summary="A plot of the analysis (PNG)", response_class=Response,

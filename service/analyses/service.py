@@ -8,6 +8,8 @@ newest is served by default.
 """
 from __future__ import annotations
 
+import csv
+import io
 import json
 from typing import Any
 
@@ -114,3 +116,25 @@ def plot_key(a: Analysis, name: str) -> str:
         raise ApiError(404, "plot_not_found", f"Analysis {a.id} has no plot {name!r}; plots: "
                                               f"{', '.join(sorted(a.plots or {})) or 'none'}.")
     return key
+
+
+def analysis_csv(doc: dict[str, Any]) -> str:
+    """The analysis as a table, one row per frame: t, the CoM, each segment's angle, each joint's
+    fx, fy, moment and power, the ground reaction (empty cells where a value is null)."""
+    columns: list[tuple[str, list]] = [("t_s", doc["t"])]
+    columns += [(f"com_{k}_m" if k in ("x", "y") else f"com_{k}_m_s", v) for k, v in doc["com"].items()
+                if k in ("x", "y", "vx", "vy")]
+    columns += [(f"{name}_angle_rad", s["angle"]) for name, s in doc["segments"].items()]
+    for name, j in doc["joints"].items():
+        columns += [(f"{name}_fx_n", j["fx"]), (f"{name}_fy_n", j["fy"]), (f"{name}_moment_n_m", j["moment"])]
+        if "power" in j:
+            columns.append((f"{name}_power_w", j["power"]))
+    g = doc["ground_reaction"]
+    columns += [("ground_fx_n", g["fx"]), ("ground_fy_n", g["fy"])] + (
+        [("ground_cop_x_m", g["cop_x"])] if "cop_x" in g else [])
+    out = io.StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow([c for c, _ in columns])
+    for i in range(len(doc["t"])):
+        w.writerow(["" if v[i] is None else repr(v[i]) for _, v in columns])
+    return out.getvalue()

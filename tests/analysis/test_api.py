@@ -45,6 +45,10 @@ def test_analysis_over_http(client, club, other_club, jump, drain, near_side):
     assert first["model"] == "hominoid6" and first["filter"]["method"] == "residual_analysis"
     assert len(first["t"]) == t.size and set(first["joints"]) == {"hip", "knee", "ankle", "shoulder", "elbow"}
     assert first["metrics"]["takeoff_time_s"] == pytest.approx(0.134, abs=0.03)
+    table = client.get(f"/api/v1/jumps/{jid}/analysis", params={"format": "csv"}, headers=headers)
+    assert table.status_code == 200 and table.headers["content-type"].startswith("text/csv")
+    rows = table.text.splitlines()
+    assert len(rows) == t.size + 1 and "knee_moment_n_m" in rows[0].split(",")
     png = client.get(first["plots"]["stick_figure"], headers=headers)
     assert png.status_code == 200 and png.headers["content-type"] == "image/png" and png.content[:4] == b"\x89PNG"
 
