@@ -65,3 +65,14 @@ def test_angular_momentum_is_conserved_by_the_corrected_scheme_and_drifts_with_t
     drift_paper = np.abs(paper.angular_momentum - L0).max() / abs(L0)
     assert drift_corrected < 1e-9
     assert drift_paper > 1e-3
+
+
+def test_the_papers_drift_is_first_order_in_the_time_step():
+    body = build_body("hominoid6", mass_kg=62, height_m=1.70, sex="female")
+    state = airborne(body, spin=6.0)
+    drive = flailing(body, seed=5)
+    drift = []
+    for dt in (4e-5, 2e-5):
+        r = simulate(body, state, drive, duration_s=0.5, ground=None, scheme="paper", dt_s=dt)
+        drift.append(np.abs(r.angular_momentum - r.angular_momentum[0]).max())
+    assert drift[0] / drift[1] == pytest.approx(2.0, rel=0.2)
