@@ -353,6 +353,13 @@ def _body_for(options: AnalysisOptions, athlete: Athlete | None, lengths: Mappin
                       table=options.segment_parameters, lengths_m=lengths)
 
 
+def check_athlete(options: AnalysisOptions | Mapping, athlete: Athlete | None) -> None:
+    """Raise :class:`AnalysisInputError` where the athlete cannot carry the model (mass, height, sex)."""
+    if not isinstance(options, AnalysisOptions):
+        options = AnalysisOptions.from_request(options)
+    _body_for(options, athlete, None)
+
+
 def required_markers(options: AnalysisOptions | Mapping) -> list[str]:
     """The model marker names an analysis with these options reads."""
     if not isinstance(options, AnalysisOptions):

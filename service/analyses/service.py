@@ -23,7 +23,8 @@ from service.jumps.service import get_jump
 from service.markers.service import latest_marker_set, load_marker_data
 from service.models import Analysis, Athlete, Job
 from service.storage import Storage
-from sim.analysis import AnalysisInputError, check_request
+from sim.analysis import AnalysisInputError, check_athlete, check_request
+from sim.analysis import Athlete as AthleteBody
 
 #: Plot names a finished analysis has (see worker/plots/analysis_plots.py).
 PLOTS = ("com_path", "joint_angles", "joint_moments", "joint_forces", "stick_figure")
@@ -56,9 +57,11 @@ def create_analysis_job(session: Session, storage: Storage, *, club_id: int, jum
         check_request(options, load_marker_data(storage, ms).names, fs_hz=ms.capture_fps)
     except AnalysisInputError as e:
         raise invalid(e) from None
-    if not (athlete.mass_kg and athlete.mass_kg > 0):
-        raise ApiError(422, "invalid_athlete", f"Athlete {athlete.id} has no positive mass_kg; correct it with "
-                                               f"PATCH /api/v1/athletes/{athlete.id}.")
+    try:
+        check_athlete(options, AthleteBody(athlete.mass_kg, athlete.height_m, athlete.sex))
+    except AnalysisInputError as e:
+        raise ApiError(422, "invalid_athlete", f"Athlete {athlete.id}: {e.message}; correct it with "
+                                               f"PATCH /api/v1/athletes/{athlete.id}.") from None
     payload = {"jump_id": jump.id, "marker_set_id": ms.id, "options": options,
                "plot_time_s": body.plot_time_s}
     return enqueue(session, club_id=club_id, kind="analysis", payload=payload)

@@ -177,3 +177,12 @@ def test_marker_set_in_pixels_only_asks_for_a_calibration(seg12):
         m["y_m"] = [None] * len(m["y_m"])
     with pytest.raises(AnalysisInputError, match="calibration"):
         analyse_markers(data, ATHLETE, {"model": "hominoid6"})
+
+
+def test_athlete_checked_for_the_built_in_models():
+    from sim.analysis import check_athlete
+    check_athlete({"model": "segments12"}, ATHLETE)
+    with pytest.raises(AnalysisInputError, match="height"):
+        check_athlete({"model": "segments12"}, Athlete(70.0, 0.2, "male"))
+    with pytest.raises(AnalysisInputError, match="sex"):
+        check_athlete({"model": "hominoid6"}, Athlete(70.0, 1.8, "other"))

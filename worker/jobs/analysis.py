@@ -5,7 +5,8 @@ It reads the marker set the request was checked against and the athlete's mass, 
 analyses them with progress, writes the analysis JSON (the contract's shape) and the PNG plots to
 storage under ``clubs/{club}/jumps/{jump}/analyses/job-{job}/``, and adds the ``analyses`` row in the
 job's completion transaction.  Bad input found only now (a marker with no position in any frame,
-too few frames) fails the job with code ``invalid_markers`` and the analysis's own message.
+too few frames) fails the job with code ``invalid_markers`` (``invalid_athlete`` for the athlete's
+mass, height or sex) and the analysis's own message.
 """
 from __future__ import annotations
 
@@ -44,7 +45,8 @@ def run(ctx: JobContext) -> dict:
     try:
         result = analyse_markers(markers, person, options, progress=progress)
     except AnalysisInputError as e:
-        raise JobError("invalid_markers", e.message) from None
+        code = "invalid_athlete" if (e.field or "").startswith("athlete") else "invalid_markers"
+        raise JobError(code, e.message) from None
     doc = result.to_contract()
     ctx.progress(0.85, "drawing plots")
     plots = analysis_plots(doc)
