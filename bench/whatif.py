@@ -5,9 +5,11 @@
 
 Starts a real ``jumplab serve --workers 2`` in a scratch data folder and talks to it over HTTP:
 
-- single: POST /api/v1/simulations (long-jump template, one variation) → poll GET until succeeded.
+- single: POST /api/v1/simulations (long-jump template, one variation) → poll GET until succeeded
+  (the result), then until its pictures are ready (animation and plots come from a follow-up job).
   The first request warms the workers (numba cache, imports); the figure is the median of the next
-  ones, with and without the animation.  Goal: under 2 s.
+  ones, with how long the job itself ran (the rest is the wait for a worker to claim it: the
+  SQLite queue is polled every ``worker_poll_s``).  Goal: under 2 s.
 - sweep:  a 1000-variant grid through the same API (split into chunk jobs across both workers).
   Goal: under 30 s.  The same variants run in this process straight through the simulator's batch
   API (no service) give the baseline of the ratio: what the service's queue, storage and
@@ -60,20 +62,35 @@ def start_service(data_dir: Path, port: int) -> subprocess.Popen:
     raise SystemExit("the service did not start within 60 s")
 
 
-def request_to_result(client: httpx.Client, body: dict, timeout_s: float = 600) -> tuple[float, dict]:
-    """Seconds from POST to a succeeded GET, and the simulation."""
+def iso_s(ts: str) -> float:
+    from datetime import datetime
+    return datetime.fromisoformat(ts.replace("Z", "+00:00")).timestamp()
+
+
+def request_to_result(client: httpx.Client, body: dict, timeout_s: float = 600,
+                      pictures: bool = False) -> tuple[float, dict, float | None]:
+    """Seconds from POST to a succeeded GET, the simulation, and seconds to its pictures (if asked)."""
     t0 = time.perf_counter()
     r = client.post("/api/v1/simulations", json=body)
     r.raise_for_status()
     sim_id = r.json()["id"]
+    t_result = None
     while time.perf_counter() - t0 < timeout_s:
         sim = client.get(f"/api/v1/simulations/{sim_id}").json()
-        if sim["status"] in ("succeeded", "failed", "cancelled"):
+        if t_result is None and sim["status"] in ("succeeded", "failed", "cancelled"):
             if sim["status"] != "succeeded":
                 raise SystemExit(f"simulation {sim_id} {sim['status']}: {sim['job'].get('error')}")
-            return time.perf_counter() - t0, sim
+            t_result = time.perf_counter() - t0
+            done = sim
+        if t_result is not None and (not pictures or sim["pictures"] in ("ready", "failed")):
+            return t_result, done, (time.perf_counter() - t0) if pictures else None
         time.sleep(0.01)
     raise SystemExit(f"simulation {sim_id} did not finish within {timeout_s} s")
+
+
+def job_run_s(sim: dict) -> float:
+    """How long the request's job itself ran (the rest is waiting for a worker to claim it)."""
+    return iso_s(sim["job"]["finished_at"]) - iso_s(sim["job"]["started_at"])
 
 
 def sweep_grid(n: int) -> dict:
@@ -115,21 +132,25 @@ def main() -> int:
             athlete = client.post("/api/v1/athletes", json=ATHLETE).json()
             one = {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump", "duration_s": DURATION_S,
                    "output_rate_hz": RATE_HZ}
-            cold, _ = request_to_result(client, {**one, "variations": {"approach_speed_scale": 1.05}})
-            request_to_result(client, {**one, "variations": {"approach_speed_scale": 1.05}})  # warm the second worker
-            print(f"single variant, first request (cold workers):      {cold:7.2f} s")
-            for animation in (True, False):
-                times = [request_to_result(client, {**one, "animation": animation,
-                                                    "variations": {"thrust_scale": {"knee": 1.0 + 0.01 * (i + 1)}}})[0]
-                         for i in range(args.repeats)]
-                label = "with animation" if animation else "no animation  "
-                print(f"single variant, warm, {label} (median of {args.repeats}): {statistics.median(times):7.2f} s"
-                      f"   (goal < 2 s; min {min(times):.2f}, max {max(times):.2f})")
+            cold, _, _ = request_to_result(client, {**one, "variations": {"approach_speed_scale": 1.05}}, pictures=True)
+            request_to_result(client, {**one, "variations": {"approach_speed_scale": 1.05}}, pictures=True)  # 2nd worker
+            print(f"single variant, first request (cold workers):        {cold:7.2f} s")
+            results, pics, runs = [], [], []
+            for i in range(args.repeats):
+                t_res, sim, t_pic = request_to_result(
+                    client, {**one, "variations": {"thrust_scale": {"knee": 1.0 + 0.01 * (i + 1)}}}, pictures=True)
+                results.append(t_res)
+                pics.append(t_pic)
+                runs.append(job_run_s(sim))
+            med = statistics.median
+            print(f"single variant, warm, request to result (median of {args.repeats}): {med(results):7.2f} s   (goal < 2 s; "
+                  f"min {min(results):.2f}, max {max(results):.2f}); the job itself ran {med(runs):.2f} s")
+            print(f"single variant, warm, request to pictures (animation, plots): {med(pics):7.2f} s")
             grid = sweep_grid(args.variants)
             n = 1
             for v in grid.values():
                 n *= len(v)
-            sweep_s, sim = request_to_result(client, {**one, "sweep": {"grid": grid, "objective": "horizontal_distance_m"}})
+            sweep_s, sim, _ = request_to_result(client, {**one, "sweep": {"grid": grid, "objective": "horizontal_distance_m"}})
             rows = sim["result"]["rows"]
             assert len(rows) == n
             print(f"sweep of {n} variants, 2 workers, request to result: {sweep_s:7.2f} s   (goal < 30 s; "

@@ -248,9 +248,23 @@ def simulation_to_dict(session: Session, sim: Simulation, storage, *, with_resul
                            "created_at": iso(sim.created_at), "warnings": list(sim.warnings or []),
                            "metrics": sim.metrics, "baseline_metrics": sim.baseline_metrics,
                            "artifacts": artifact_urls(sim)}
+    out["pictures"] = pictures_status(session, sim)
     if with_result and sim.data_key:
         out["result"] = json.loads(storage.get_bytes(sim.data_key))
     return out
+
+
+def pictures_status(session: Session, sim: Simulation) -> str:
+    """``ready`` (artifacts stored), ``pending`` (its pictures job is yet to finish), ``failed``, or
+    ``none`` (no result yet)."""
+    if sim.artifacts:
+        return "ready"
+    if not sim.data_key:
+        return "none"
+    jobs = session.scalars(select(Job).where(Job.club_id == sim.club_id, Job.kind == "simulation",
+                                             Job.id > (sim.job_id or 0)).order_by(Job.id)).all()
+    mine = [j for j in jobs if j.payload.get("simulation_id") == sim.id and j.payload.get("pictures")]
+    return "failed" if mine and mine[-1].status in ("failed", "cancelled") else "pending"
 
 
 def artifact_key(sim: Simulation, name: str) -> str:

@@ -55,15 +55,21 @@ def counts(app):
         return s.scalar(select(func.count()).select_from(Simulation)), s.scalar(select(func.count()).select_from(Job))
 
 
-def test_template_variant_end_to_end_with_pictures(client, club, athlete, drain):
+def test_template_variant_end_to_end_with_pictures(client, club, athlete, drain, settings):
+    from worker.runner import drain as drain_queue
+
     _, headers = club
     r = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump",
                                "variations": {"approach_speed_scale": 1.1}, **SHORT})
     assert r.status_code == 202, r.text
     sim_id, job = r.json()["id"], r.json()["job"]
     assert job["kind"] == "simulation" and job["status"] == "queued"
-    assert drain() == 1
+    assert drain_queue(settings, max_jobs=1) == 1           # the result first ...
+    early = finished(client, headers, sim_id)
+    assert early["pictures"] == "pending" and early["artifacts"] == {} and "metrics" in early["result"]
+    assert drain() == 1                                      # ... then its pictures
     body = finished(client, headers, sim_id)
+    assert body["pictures"] == "ready" and body["result"] == early["result"]
     res = body["result"]
     for key in ("t", "com", "segments", "joints", "metrics", "baseline_metrics", "differences", "joint_loads"):
         assert key in res

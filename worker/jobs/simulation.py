@@ -2,8 +2,10 @@
 
 Payload: ``{"simulation_id", "chunks": [[start, stop], …]}``.  The job builds the baseline (from
 the jump's analysis, or a template), simulates it and the requested variant, and writes the
-result JSON, the animation (video and GIF) and the plots to storage; the ``simulations`` row is
-filled in the job's completion transaction, so a result exists exactly when its job succeeded.
+result JSON to storage; the ``simulations`` row is filled in the job's completion transaction, so
+a result exists exactly when its job succeeded.  That same transaction enqueues the pictures: a
+second ``simulation`` job (payload ``{"simulation_id", "pictures": true}``) draws the animation
+(video and GIF) and the plots, so that the numbers do not wait for the drawing.
 
 A sweep split into ``sweep`` chunk jobs (``chunks`` not empty) is assembled here: this job runs any
 chunk no worker has started, waits for the running ones, then reads every chunk's rows
@@ -20,6 +22,7 @@ from typing import Any, Callable
 
 from sqlalchemy import select
 
+from service.jobs.service import enqueue
 from service.models import Analysis, Athlete, Job, Jump, MarkerSet, Simulation, utcnow
 from service.simulations.service import simulation_prefix
 from sim.body import Body, build_body
@@ -370,19 +373,15 @@ def _pictures(ctx: JobContext, p: Prepared, result: dict, variant, base) -> dict
 
 
 def run(ctx: JobContext) -> dict:
+    """The result of the request (payload ``simulation_id``), or its pictures (``pictures``: true)."""
+    if ctx.payload.get("pictures"):
+        return run_pictures(ctx)
     p = prepare(ctx)
     try:
         if p.model == "skater3d":
             result, base_metrics, warnings = _result_3d(ctx, p)
-            pictures = {}
-            if "sweep" in result:
-                from worker.plots.whatif_plots import metric_vs_parameter_png
-                s = result["sweep"]
-                pictures["metric_vs_parameter_png.png"] = metric_vs_parameter_png(
-                    result["rows"], s["parameters"], [s["objective"], "flight_time_s"], result["baseline_metrics"])
         else:
-            result, base_metrics, warnings, variant, base = _result_2d(ctx, p)
-            pictures = _pictures(ctx, p, result, variant, base)
+            result, base_metrics, warnings, _, _ = _result_2d(ctx, p)
     except SimulationError as e:
         raise JobError("simulation_exploded", f"{e}.") from None
     except ValueError as e:       # input the request checks could not see (e.g. the 3-D skater's own limits)
@@ -390,21 +389,51 @@ def run(ctx: JobContext) -> dict:
     ctx.progress(0.97, "storing the result")
     data_key = f"{p.prefix}/result.json"
     ctx.storage.put_bytes(data_key, json.dumps(result, allow_nan=False).encode())
-    artifacts = {}
-    for name, data in pictures.items():
-        stem, ext = name.rsplit(".", 1)
-        key = f"{p.prefix}/{stem}.{ext}"
-        ctx.storage.put_bytes(key, data)
-        artifacts[stem] = key
     metrics = result["metrics"]
 
     def store(session) -> None:
         sim = session.get(Simulation, p.simulation_id)
         if sim is None:
             return
-        sim.data_key, sim.metrics, sim.baseline_metrics = data_key, metrics, base_metrics
-        sim.artifacts, sim.warnings = artifacts, warnings
+        sim.data_key, sim.metrics, sim.baseline_metrics, sim.warnings = data_key, metrics, base_metrics, warnings
+        enqueue(session, club_id=ctx.club_id, kind="simulation",
+                payload={"simulation_id": p.simulation_id, "pictures": True})
 
     ctx.on_commit(store)
-    return {"simulation_id": p.simulation_id, "variants": len(result.get("rows", [])) or 1,
-            "artifacts": sorted(artifacts)}
+    return {"simulation_id": p.simulation_id, "variants": len(result.get("rows", [])) or 1}
+
+
+def run_pictures(ctx: JobContext) -> dict:
+    """The pictures of a stored result: the baseline and variant are simulated again (bit for bit the
+    runs of the result) and drawn; the artifacts are recorded with the job."""
+    p = prepare(ctx)
+    with ctx.session() as session:
+        data_key = session.get(Simulation, p.simulation_id).data_key
+    result = json.loads(ctx.storage.get_bytes(data_key))
+    if p.model == "skater3d":
+        pictures = {}
+        if "sweep" in result:
+            from worker.plots.whatif_plots import metric_vs_parameter_png
+            s = result["sweep"]
+            pictures["metric_vs_parameter_png.png"] = metric_vs_parameter_png(
+                result["rows"], s["parameters"], [s["objective"], "flight_time_s"], result["baseline_metrics"])
+    else:
+        ctx.progress(0.05, "simulating the baseline again")
+        base = simulate(p.baseline.setup, duration_s=p.duration_s, output_hz=p.rate)
+        applied = result.get("variations_applied") or {}
+        variant = simulate(varied_setup(p.baseline, applied), duration_s=p.duration_s, output_hz=p.rate) if applied else base
+        pictures = _pictures(ctx, p, result, variant, base)
+    artifacts = {}
+    for name, data in pictures.items():
+        stem, ext = name.rsplit(".", 1)
+        key = f"{p.prefix}/{stem}.{ext}"
+        ctx.storage.put_bytes(key, data)
+        artifacts[stem] = key
+
+    def store(session) -> None:
+        sim = session.get(Simulation, p.simulation_id)
+        if sim is not None:
+            sim.artifacts = artifacts
+
+    ctx.on_commit(store)
+    return {"simulation_id": p.simulation_id, "artifacts": sorted(artifacts)}
