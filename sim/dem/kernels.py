@@ -30,7 +30,8 @@ Layout of the arrays (n segments, m joints, q ground-contact points):
     Coulomb friction coefficient.
 
 State, advanced in place: ``pos (n, 2)`` CoM positions, ``th (n,)`` angles, ``vel (n, 2)``,
-``om (n,)``; ``spring (m, 2)`` the accumulated spring force on the child (N, eq 6); ``gap (m, 2)``
+``om (n,)``; ``spring (m, 2)`` the accumulated spring force (N, eq 6; it pulls the child's joint
+point back by −spring, the paper leaving the sign to its figure); ``gap (m, 2)``
 the end-point gap at the previous force evaluation (m, corrected scheme); ``friction (q,)`` the
 tangential contact spring force (N); ``contact_flag (1,)`` 1 while some point touches the ground.
 
