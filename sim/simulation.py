@@ -178,7 +178,9 @@ def simulate(body: Body, state: State, drive: TorqueDrive | AngleTracking | Sequ
 
     drive: a :class:`TorqueDrive`, an :class:`AngleTracking`, a list of them, or None.
     output_hz: samples per second of the result (the time step divides the interval).
-    dt_s: time step (s); default 0.8 of the stability limit.  A step above the limit is refused.
+    dt_s: longest time step (s); default 0.8 of the stability limit.  A step above the limit is
+        refused.  The step used (``result.dt_s``) is the largest one not above it that divides
+        the output interval.
     scheme: ``"corrected"`` (default) or ``"paper"`` (module docstring).
     ground: the floor (default a track, μ 0.8; :meth:`Ground.ice` for skating); None for flight.
     joint_limits: ``"anatomical"`` (default; built-in models only), None, or
