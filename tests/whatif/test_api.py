@@ -256,3 +256,29 @@ def test_optimisation_through_the_api(client, club, drain):
     assert opt["optimum"]["value"] >= opt["baseline_value"] and opt["optimum"]["max_load_ratio"] <= 1.2
     assert 0 < len(opt["path"]) == opt["evaluations"] <= 13
     assert res["metrics"]["jump_height_m"] == pytest.approx(opt["optimum"]["value"])
+
+
+def test_whole_chain_markers_analysis_simulation(client, club, athlete, jump, drain):
+    """Markers of a jump the simulator made, uploaded, analysed by the analysis job, then varied."""
+    _, headers = club
+    body = build_body("hominoid6", mass_kg=athlete["mass_kg"], height_m=athlete["height_m"], sex=athlete["sex"])
+    setup, _ = template_setup(body, "skating_jump")
+    film = simulate(setup, duration_s=1.0, output_hz=500.0).to_contract()
+    pts = result_points(body, film)
+    markers = {"capture_fps": 500.0, "markers": {n: {"t": film["t"], "x_m": p[:, 0].tolist(), "y_m": p[:, 1].tolist()}
+                                                 for n, p in pts.items()}}
+    up = client.put(f"/api/v1/jumps/{jump['id']}/markers", headers=headers, json=markers)
+    assert up.status_code == 201, up.text
+    a = client.post(f"/api/v1/jumps/{jump['id']}/analyses", headers=headers, json={"model": "hominoid6"})
+    assert a.status_code == 202, a.text
+    drain()
+    base = {"model": "hominoid6", "athlete_id": athlete["id"], "from_jump": {"jump_id": jump["id"]}, "animation": False,
+            **SHORT}
+    sims = [post(client, headers, {**base, "variations": {"approach_speed_scale": k}}).json()["id"] for k in (0.9, 1.1)]
+    drain()
+    slow, fast = (finished(client, headers, s)["result"] for s in sims)
+    rep = slow["baseline"]["reproduction"]
+    assert slow["baseline"]["reproduced"] == "the filmed jump's analysis"
+    assert rep["com_max_error_m"] >= 0 and set(rep["joint_angle_rms_deg"]) == set(body.joint_names)
+    assert slow["baseline_metrics"] == fast["baseline_metrics"]
+    assert slow["metrics"]["horizontal_distance_m"] < fast["metrics"]["horizontal_distance_m"]
