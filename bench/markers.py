@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 import os
-import resource
 import sys
 import tempfile
 import time
@@ -41,12 +40,19 @@ def scene_time(f: float) -> float:
     return (CYCLE - 1) * (0.5 - 0.5 * np.cos(2 * np.pi * f / CYCLE))
 
 
-def rss_mb() -> float:
+def rss_mb(field: str = "VmRSS") -> float:
+    """Resident memory of this process (MiB); ``VmHWM`` gives its peak since the last reset."""
     with open("/proc/self/status") as f:
         for line in f:
-            if line.startswith("VmRSS:"):
+            if line.startswith(field + ":"):
                 return int(line.split()[1]) / 1024
     return float("nan")
+
+
+def reset_peak_rss() -> None:
+    """Start VmHWM afresh (Linux): a spawned child otherwise reports its forking parent's peak."""
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")
 
 
 def make_clip(path: Path, frames: int):
@@ -97,14 +103,15 @@ def extraction_child(path: str, names, hsv, seeds, queue) -> None:
     samples = []
 
     def progress(done: int, total: int) -> None:
-        if done % 500 == 0 or done == total:
-            samples.append((done, rss_mb()))
+        if done in (1, 10, 100) or done % 500 == 0 or done == total:
+            samples.append((done, rss_mb(), rss_mb("VmHWM")))
 
+    reset_peak_rss()
     start_rss = rss_mb()
     t0 = time.perf_counter()
     tracks = extract_markers(path, specs, capture_fps=500.0, seeds=seeds, progress=progress)
     elapsed = time.perf_counter() - t0
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    peak = rss_mb("VmHWM")
     queue.put({"elapsed": elapsed, "start_rss": start_rss, "samples": samples, "peak_rss": peak,
                "xy": tracks.xy_px, "interpolated": tracks.interpolated, "warnings": tracks.warnings})
 
@@ -153,12 +160,14 @@ def main() -> None:
     print(f"decode only (threaded FrameReader): {threaded:7.0f} frames/s")
     print(f"whole extraction (no overlay):      {fps:7.0f} frames/s   ratio to decode-only: {fps / plain:.2f} (goal >= 0.8)")
     print(f"load average after: {os.getloadavg()[0]:.1f}")
-    print(f"extracting process memory: {result['start_rss']:.0f} MiB before, peak {result['peak_rss']:.0f} MiB")
-    print("  RSS by frames done: " + ", ".join(f"{d}: {m:.0f}" for d, m in result["samples"]) + " MiB")
-    done = [m for d, m in result["samples"]]
-    if len(done) >= 3:
-        first_tenth = done[max(0, len(done) // 10)]
-        print(f"  growth from {result['samples'][len(done) // 10][0]} frames to the end: {done[-1] - first_tenth:+.1f} MiB")
+    print(f"extracting process memory: {result['start_rss']:.0f} MiB before, peak {result['peak_rss']:.0f} MiB "
+          f"while extracting (+{result['peak_rss'] - result['start_rss']:.0f} MiB)")
+    print("  RSS (peak so far) by frames done: "
+          + ", ".join(f"{d}: {m:.0f} ({p:.0f})" for d, m, p in result["samples"]) + " MiB")
+    at = [s for s in result["samples"] if s[0] >= 500]
+    if len(at) >= 2:
+        print(f"  growth from {at[0][0]} frames to the end: {at[-1][1] - at[0][1]:+.1f} MiB "
+              f"({(at[-1][1] - at[0][1]) / max(at[-1][0] - at[0][0], 1) * 1000:+.2f} MiB per 1000 frames)")
     err = np.linalg.norm(result["xy"] - truth, axis=2)
     ok = np.isfinite(err) & (visible > 0.999) & ~result["interpolated"]
     print(f"accuracy: RMS {np.sqrt(np.mean(err[ok] ** 2)):.3f} px over {ok.sum()} measured fully visible samples; "

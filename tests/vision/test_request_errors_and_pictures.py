@@ -67,3 +67,14 @@ def test_overlay_video_decodes_with_one_frame_per_clip_frame_and_plot_is_png(slo
     assert np.abs(frames[0][y - 9:y + 10, x - 9:x + 10].astype(int) - original[y - 9:y + 10, x - 9:x + 10]).mean() > 5
     png = trajectory_plot_png(tracks.names, tracks.t, tracks.xy_px, tracks.interpolated, colours, metres=False)
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+
+
+def test_progress_counts_every_frame_once_both_ways(slow_container_clip):
+    clip = slow_container_clip
+    calls = []
+    tracks = extract_markers(str(clip.path), specs_of(clip), capture_fps=500.0, seed_frame=20, seeds=clip.seeds(20),
+                             progress=lambda done, total: calls.append((done, total)))
+    assert calls[-1] == (clip.frames, clip.frames) and all(total == clip.frames for _, total in calls)
+    assert [d for d, _ in calls[:-1]] == list(range(1, clip.frames + 1))
+    # Tracked backwards from frame 20 as well as forwards.
+    assert np.isfinite(tracks.xy_px[:20, clip.names.index("knee"), 0]).mean() > 0.9

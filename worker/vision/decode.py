@@ -51,19 +51,6 @@ def frame_times(frames: int, capture_fps: float) -> np.ndarray:
     return np.arange(frames) / float(capture_fps)
 
 
-def read_frame(path: str, index: int) -> np.ndarray:
-    """Frame ``index`` (BGR uint8) of the clip; UnreadableClipError when it does not exist."""
-    cap = open_capture(path)
-    try:
-        cap.set(cv2.CAP_PROP_POS_FRAMES, index)
-        ok, frame = cap.read()
-    finally:
-        cap.release()
-    if not ok:
-        raise UnreadableClipError(f"frame {index} of {path} cannot be decoded")
-    return frame
-
-
 class FrameReader:
     """Iterates the frames ``start, start+1, ...`` of a clip, decoding ahead in a background thread.
 

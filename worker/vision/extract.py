@@ -79,9 +79,9 @@ def extract_markers(path: str, specs: list[MarkerSpec], *, capture_fps: float, s
         seed_blobs = seed_detections(seed_image, specs, seeds, settings)
         forward.append(FrameResult.of_blobs(seed_blobs))
         tick()
-        tracker = forward_tracker = Tracker(specs, seed_blobs, seed_image.shape, settings)
+        forward_tracker = Tracker(specs, seed_blobs, seed_image.shape, settings)
         for _, frame in frames:
-            forward.append(tracker.step(frame))
+            forward.append(forward_tracker.step(frame))
             tick()
     finally:
         frames.close()
@@ -95,17 +95,18 @@ def extract_markers(path: str, specs: list[MarkerSpec], *, capture_fps: float, s
     del forward
 
     # Backwards from the seed frame to the first, starting with the velocity seen just after the seed.
+    ambiguous = set(forward_tracker.ambiguous)
     if seed_frame > 0:
         prior = [(-1, *xy[seed_frame + 1, k]) if n_frames > seed_frame + 1 else None for k in range(len(specs))]
-        tracker = Tracker(specs, seed_blobs, seed_image.shape, settings, prior=prior)
+        backward_tracker = Tracker(specs, seed_blobs, seed_image.shape, settings, prior=prior)
         for index, frame in iter_frames_backwards(path, seed_frame, 0):
-            result = tracker.step(frame)
+            result = backward_tracker.step(frame)
             xy[index], area[index], contrast[index], residual[index] = \
                 result.xy, result.area, result.contrast, result.residual
             tick()
+        ambiguous |= backward_tracker.ambiguous
     if progress is not None:
         progress(n_frames, n_frames)
-    ambiguous = set(forward_tracker.ambiguous) | (set(tracker.ambiguous) if seed_frame > 0 else set())
 
     # Against the marker's own size over the whole clip, a blob too small was partly hidden (also in
     # the seed frame) and one too large was two merged: neither is a measurement.

@@ -14,6 +14,7 @@ colour: two markers lost where they merged stay ``NaN`` rather than risk a swap.
 """
 from __future__ import annotations
 
+import math
 import statistics
 from collections import deque
 from dataclasses import dataclass, field
@@ -58,33 +59,46 @@ class _State:
     areas: deque = field(default_factory=lambda: deque(maxlen=15))    # areas of recent detections
     missed: int = 0
     typical_area: float = 0.0    # the marker's area (px²) now: median of its recent detections
+    radius: float = 0.0          # radius (px) of a disc of that area
+    velocity: tuple[float, float] = (0.0, 0.0)   # px per step, least-squares slope of the samples
+    restart: bool = False        # found again after a loss: drop the old samples at the next one
 
     def add_area(self, area: float) -> None:
         self.areas.append(area)
         self.typical_area = statistics.median(self.areas)
+        self.radius = math.sqrt(self.typical_area / math.pi)
+
+    def add_sample(self, step: int, x: float, y: float) -> None:
+        if self.restart:
+            self.samples.clear()
+            self.restart = False
+        self.samples.append((step, x, y))
+        n = len(self.samples)
+        if n < 2:
+            self.velocity = (0.0, 0.0)
+            return
+        mt = mx = my = 0.0
+        for t, sx, sy in self.samples:
+            mt, mx, my = mt + t, mx + sx, my + sy
+        mt, mx, my = mt / n, mx / n, my / n
+        stt = sxt = syt = 0.0
+        for t, sx, sy in self.samples:
+            dt = t - mt
+            stt, sxt, syt = stt + dt * dt, sxt + dt * (sx - mx), syt + dt * (sy - my)
+        self.velocity = (sxt / stt, syt / stt)
+
+    def forget_motion(self) -> None:
+        """After a loss the old velocity says nothing: the next sample starts the motion afresh."""
+        self.restart = True
 
     @property
-    def last(self) -> np.ndarray:
-        return np.array(self.samples[-1][1:])
+    def last(self) -> tuple[float, float]:
+        return self.samples[-1][1], self.samples[-1][2]
 
-    @property
-    def radius(self) -> float:
-        return float(np.sqrt(self.typical_area / np.pi))
-
-    def prediction(self, step: int) -> np.ndarray:
-        """Constant-velocity prediction (px) at ``step``: least-squares line through recent samples."""
-        samples = self.samples
-        last_t, last_x, last_y = samples[-1]
-        if len(samples) < 2:
-            return np.array([last_x, last_y])
-        n = len(samples)
-        mt = sum(s[0] for s in samples) / n
-        mx = sum(s[1] for s in samples) / n
-        my = sum(s[2] for s in samples) / n
-        stt = sum((s[0] - mt) ** 2 for s in samples)
-        vx = sum((s[0] - mt) * (s[1] - mx) for s in samples) / stt
-        vy = sum((s[0] - mt) * (s[2] - my) for s in samples) / stt
-        return np.array([last_x + vx * (step - last_t), last_y + vy * (step - last_t)])
+    def prediction(self, step: int) -> tuple[float, float]:
+        """Constant-velocity prediction (px) at ``step``."""
+        t, x, y = self.samples[-1]
+        return x + self.velocity[0] * (step - t), y + self.velocity[1] * (step - t)
 
 
 @dataclass
@@ -207,9 +221,10 @@ class Tracker:
             state = _State(spec, self.groups[k], deque(maxlen=settings.history))
             state.add_area(blob.area)
             if prior is not None and prior[k] is not None and np.all(np.isfinite(prior[k][1:])):
-                state.samples.append(prior[k])
-            state.samples.append((0, blob.x, blob.y))
+                state.add_sample(*prior[k])
+            state.add_sample(0, blob.x, blob.y)
             self.states.append(state)
+        self.members = [[k for k in range(len(specs)) if self.groups[k] == g] for g in sorted(set(self.groups))]
         self.step_index = 0
         self.ambiguous: set[tuple[str, ...]] = set()   # markers of one colour lost together: never guessed
 
@@ -218,8 +233,7 @@ class Tracker:
         self.step_index += 1
         n = len(self.states)
         out = FrameResult.empty(n)
-        for group in sorted(set(self.groups)):
-            members = [k for k in range(n) if self.groups[k] == group]
+        for members in self.members:
             tracked = [k for k in members if self.states[k].missed <= self.settings.predict_frames]
             if tracked:
                 self._match(frame, tracked, out)
@@ -228,7 +242,7 @@ class Tracker:
                 self._reacquire(frame, lost, members, out)
         for k, state in enumerate(self.states):
             if np.isfinite(out.xy[k, 0]):
-                state.samples.append((self.step_index, out.xy[k, 0], out.xy[k, 1]))
+                state.add_sample(self.step_index, float(out.xy[k, 0]), float(out.xy[k, 1]))
                 state.add_area(float(out.area[k]))
                 state.missed = 0
             else:
@@ -244,46 +258,47 @@ class Tracker:
     def _match(self, frame, tracked, out: FrameResult) -> None:
         """Assign blobs found near the predictions of the ``tracked`` markers of one colour."""
         st = self.settings
-        predictions = np.array([self.states[k].prediction(self.step_index) for k in tracked])
         colour = self.states[tracked[0]].spec.colour
-        blobs: list[Blob] = []
-        for k, (px, py) in zip(tracked, predictions):
+        weights = self.weights[colour]
+        low, high = st.area_ratio
+        predictions, gates, blobs = [], [], []
+        for k in tracked:
             state = self.states[k]
-            half = self._gate(state) + state.radius + BLOB_MARGIN_PX
+            px, py = state.prediction(self.step_index)
+            gate = self._gate(state)
+            predictions.append((px, py))
+            gates.append(gate)
+            half = gate + state.radius + BLOB_MARGIN_PX
             rect = (int(px - half), int(py - half), int(px + half) + 1, int(py + half) + 1)
-            for b in find_blobs(frame, colour, rect, min_area_px=st.min_area_px, weights=self.weights[colour]):
+            for b in find_blobs(frame, colour, rect, min_area_px=st.min_area_px, weights=weights):
                 if not any(abs(b.x - o.x) < 0.5 and abs(b.y - o.y) < 0.5 for o in blobs):
                     blobs.append(b)
         if not blobs:
             return
-        bxy = np.array([[b.x, b.y] for b in blobs])
-        dist = np.linalg.norm(predictions[:, None, :] - bxy[None, :, :], axis=2)
-        big = 1e6
-        cost = dist.copy()
-        for i, k in enumerate(tracked):
-            state = self.states[k]
-            for j, b in enumerate(blobs):
-                ratio = b.area / state.typical_area
-                if dist[i, j] > self._gate(state) or not st.area_ratio[0] <= ratio <= st.area_ratio[1] \
-                        or b.at_image_edge:
-                    cost[i, j] = big
-        rows, cols = linear_sum_assignment(cost)
-        assigned = {i: j for i, j in zip(rows, cols) if cost[i, j] < big}
+        dist = [[math.hypot(b.x - px, b.y - py) for b in blobs] for px, py in predictions]
+        allowed = [[dist[i][j] <= gates[i] and not b.at_image_edge
+                    and low <= b.area / self.states[k].typical_area <= high for j, b in enumerate(blobs)]
+                   for i, k in enumerate(tracked)]
+        if len(tracked) == 1:
+            options = [j for j in range(len(blobs)) if allowed[0][j]]
+            assigned = {0: min(options, key=lambda j: dist[0][j])} if options else {}
+        else:
+            cost = np.where(np.array(allowed), np.array(dist), 1e6)
+            rows, cols = linear_sum_assignment(cost)
+            assigned = {int(i): int(j) for i, j in zip(rows, cols) if allowed[i][j]}
         for i, j in assigned.items():
-            b = blobs[j]
             # A blob also within reach of an unmatched marker of this colour may be the two merged.
-            rival = [i2 for i2 in range(len(tracked)) if i2 != i and i2 not in assigned
-                     and dist[i2, j] < 2.0 * self.states[tracked[i2]].radius + self._gate(self.states[tracked[i2]])]
-            if rival:
+            if any(i2 != i and i2 not in assigned and dist[i2][j] < 2.0 * self.states[tracked[i2]].radius + gates[i2]
+                   for i2 in range(len(tracked))):
                 continue
-            out.record(tracked[i], b, dist[i, j] / self._gate(self.states[tracked[i]]))
+            out.record(tracked[i], blobs[j], dist[i][j] / gates[i])
 
     def _reacquire(self, frame, lost, members, out: FrameResult) -> None:
         """Look for lost markers in the whole frame, away from the markers of their colour still seen."""
         st = self.settings
         colour = self.states[lost[0]].spec.colour
         blobs = find_blobs_everywhere(frame, colour, min_area_px=st.min_area_px, weights=self.weights[colour])
-        taken = [out.xy[k] for k in members if np.isfinite(out.xy[k, 0])]
+        taken = [tuple(out.xy[k]) for k in members if np.isfinite(out.xy[k, 0])]
         taken += [self.states[k].prediction(self.step_index) for k in members
                   if k not in lost and not np.isfinite(out.xy[k, 0])]
         for k in lost:
@@ -309,5 +324,5 @@ class Tracker:
             if free:
                 distance, b = min(free, key=lambda item: item[0])
                 out.record(k, b, np.nan)
-                taken.append(np.array([b.x, b.y]))
-                state.samples.clear()            # the old velocity says nothing after a loss
+                taken.append((b.x, b.y))
+                state.forget_motion()
