@@ -192,7 +192,8 @@ def reproduction(baseline: Baseline, run: SimulationResult) -> dict[str, Any]:
 
 def _pose(body: Body, deg: Mapping[str, float], stand: np.ndarray) -> dict[str, float]:
     """Segment angles (rad) from a few named ones (deg); the far side and head follow the near side
-    unless named; feet are offset from their standing angle."""
+    unless named; feet are offset from their standing angle (a foot at its shank's angle − 90° of
+    offset holds the ankle at its standing angle)."""
     out = {}
     for i, s in enumerate(body.segments):
         base = s.name.removesuffix("_far")
@@ -208,11 +209,11 @@ def _pose(body: Body, deg: Mapping[str, float], stand: np.ndarray) -> dict[str, 
 
 #: Long jump touch-down (deg): the support leg planted ahead, trunk upright, free leg trailing.
 LONG_JUMP_POSE = {"trunk": 95.0, "thigh": 120.0, "shank": 115.0, "foot": 10.0, "upper_arm": 70.0,
-                  "forearm": 120.0, "thigh_far": 60.0, "shank_far": -20.0, "foot_far": -60.0,
+                  "forearm": 120.0, "thigh_far": 60.0, "shank_far": -20.0, "foot_far": -110.0,
                   "upper_arm_far": 120.0, "forearm_far": 150.0}
 #: Skating take-off (deg): a deep knee bend on the skating leg, arms back, free leg behind.
 SKATING_POSE = {"trunk": 70.0, "thigh": 135.0, "shank": 65.0, "foot": 0.0, "upper_arm": 120.0,
-                "forearm": 140.0, "thigh_far": 60.0, "shank_far": -10.0, "foot_far": -40.0,
+                "forearm": 140.0, "thigh_far": 60.0, "shank_far": -10.0, "foot_far": -100.0,
                 "upper_arm_far": 120.0, "forearm_far": 140.0}
 
 
