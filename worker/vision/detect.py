@@ -12,6 +12,7 @@ cancels (the scale is taken locally), and grey or dark surroundings weigh nothin
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import cv2
@@ -61,6 +62,11 @@ class HsvRange:
         lower = cv2.inRange(hsv, (0, self.low[1], self.low[2]), self.high)
         return cv2.bitwise_or(upper, lower)
 
+    @functools.cached_property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high) as int64 arrays, as the kernels take them."""
+        return np.array(self.low, np.int64), np.array(self.high, np.int64)
+
     def chroma_weights(self) -> np.ndarray:
         """BGR weights w with ``bgr @ w`` = the pixel's chroma along this colour's hue (grey gives 0)."""
         h_lo, h_hi = self.low[0], self.high[0] + (180 if self.wraps else 0)
@@ -68,7 +74,7 @@ class HsvRange:
         bgr = cv2.cvtColor(np.uint8([[[hue, 255, 255]]]), cv2.COLOR_HSV2BGR)[0, 0].astype(np.float64)
         direction = bgr - bgr.mean()
         direction /= np.linalg.norm(direction)
-        return (direction - direction.sum() / 3.0).astype(np.float32)
+        return direction - direction.sum() / 3.0
 
 
 @dataclass(frozen=True)
@@ -98,8 +104,8 @@ def find_blobs(frame: np.ndarray, colour: HsvRange, rect: tuple[int, int, int, i
         return []
     if weights is None:
         weights = colour.chroma_weights()
-    found = _find_blobs_kernel(frame, x0, y0, x1, y1, np.array(colour.low, np.int64), np.array(colour.high, np.int64),
-                               colour.wraps, weights.astype(np.float64), float(min_area_px), float(max_area_px),
+    low, high = colour.bounds
+    found = _find_blobs_kernel(frame, x0, y0, x1, y1, low, high, colour.wraps, weights, float(min_area_px), float(max_area_px),
                                float(min_fill), float(max_aspect), BLOB_MARGIN_PX, _NEAR, _RING, _APART, _SDIV, _HDIV)
     return [Blob(float(b[0]), float(b[1]), float(b[2]), float(b[3]), bool(b[4])) for b in found]
 
@@ -139,8 +145,8 @@ _SDIV, _HDIV = _division_tables()
 
 def hsv_mask_fast(roi: np.ndarray, colour: HsvRange) -> np.ndarray:
     """Boolean in-range mask of a BGR image, computed without the intermediate HSV image."""
-    return _hsv_mask_kernel(roi, np.array(colour.low, np.int64), np.array(colour.high, np.int64), colour.wraps,
-                            _SDIV, _HDIV)
+    low, high = colour.bounds
+    return _hsv_mask_kernel(roi, low, high, colour.wraps, _SDIV, _HDIV)
 
 
 @njit(cache=True, nogil=True)
