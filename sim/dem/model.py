@@ -66,6 +66,24 @@ class DemModel:
                                  self.contact_r, self.ground)
 
 
+#: How deep (m) a contact point may start below the floor (markers and floors are measured).
+START_DEPTH_TOLERANCE_M = 0.02
+
+
+def _check_above_ground(body: Body, state: State, points, cseg, cr, ground: Ground) -> None:
+    """Refuse a start with a body point well below the floor: its spring would fire it upwards."""
+    if not points:
+        return
+    y = np.array([state.positions[i, 1] + (rotation(state.angles[i]) @ r)[1] for i, r in zip(cseg, cr)])
+    k = int(np.argmin(y))
+    if y[k] < ground.height_m - START_DEPTH_TOLERANCE_M:
+        sname, pname = points[k]
+        raise ValueError(
+            f"the body starts with point {pname!r} of {sname!r} {100 * (ground.height_m - y[k]):.1f} cm "
+            f"below the floor (y = {ground.height_m} m): raise the initial state (e.g. "
+            f"initial_state(..., clearance_m=0)) or give the floor's height, Ground(height_m=...)")
+
+
 def _drives(drive) -> list:
     if drive is None:
         return []
@@ -124,6 +142,8 @@ def build_model(body: Body, state: State, *, drive=None, ground: Ground | None =
         points = default_contact_points(body) if contact_points is None else list(contact_points)
         ground_arr = ground.parameters(body.mass_kg)
     cseg, cr = contact_arrays(body, points)
+    if ground is not None:
+        _check_above_ground(body, state, points, cseg, cr, ground)
     if not (gravity_m_s2 >= 0 and math.isfinite(gravity_m_s2)):
         raise ValueError(f"gravity_m_s2 must be a non-negative number, got {gravity_m_s2}")
     return DemModel(body, tuple(names), tuple(points), np.ascontiguousarray(mass, float),

@@ -119,3 +119,10 @@ def test_the_notebook_example_jumps():
     assert result.events["takeoff"]["t_s"] < m["landing_time_s"]
     assert result.events["takeoff"]["com_velocity"][1] > 1.0  # m/s upwards
     assert result.com[:, 1].min() > 0.5  # it lands on its feet
+
+
+def test_a_start_below_the_floor_is_refused(body):
+    state = initial_state(body, com_position=(0.0, 0.5))  # the feet half a metre underground
+    with pytest.raises(ValueError, match=r"point '(toe|heel)' of 'foot' .* cm below the floor"):
+        simulate(body, state, duration_s=0.1)
+    simulate(body, state, duration_s=0.01, ground=Ground(height_m=-1.0))
