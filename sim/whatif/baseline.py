@@ -95,6 +95,12 @@ def stance_suffix(body: Body, angles: np.ndarray, com: np.ndarray) -> str:
     return min(low, key=low.get)
 
 
+def _lowest_contact_point(body: Body, angles: np.ndarray, com: np.ndarray) -> float:
+    """Height (m) of the lowest heel or toe at one instant."""
+    p = point_paths(body, angles[None, :], com[None, :])
+    return min(float(v[0, 1]) for k, v in p.items() if k.startswith(("heel", "toe")))
+
+
 def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | None = None,
                   surface: str = "track", tracking_hz: float = TRACKING_HZ, source: str = "jump") -> Baseline:
     """The baseline that starts at ``t_start`` of an analysed jump and is driven by its moments.
@@ -150,6 +156,8 @@ def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | N
     if takeoff is not None and isinstance(metrics.get("takeoff_com_height_m"), (int, float)) \
             and isinstance(metrics.get("takeoff_time_s"), (int, float)):
         ground_y = float(np.interp(metrics["takeoff_time_s"], t, com[:, 1]) - metrics["takeoff_com_height_m"])
+    lowest = _lowest_contact_point(body, at(ang), at(com))
+    ground_y = min(ground_y, lowest)   # a film whose foot starts below the estimated floor lowers the floor
     ground = Ground.ice(ground_y) if surface == "ice" else Ground.track(ground_y)
     stance = stance_suffix(body, at(ang), at(com))
     free = None if "foot_far" not in body.segment_names else ("_far" if stance == "" else "")

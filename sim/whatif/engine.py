@@ -6,12 +6,17 @@ simulator's batch API (parallel threads, each bit-identical to running it alone)
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
+import numpy as np
+
 from sim.body import Body
+from sim.dem.drives import limit_arrays
+from sim.dem.model import build_model
 from sim.simulation import (AngleTracking, Ground, SimulationError, SimulationResult, State, TorqueDrive,
-                            simulate as simulate_state, simulate_batch)
+                            joint_angles, simulate as simulate_state, simulate_batch)
 
 
 @dataclass(frozen=True, eq=False)
@@ -33,6 +38,27 @@ def simulate(setup: Setup, *, duration_s: float, output_hz: float,
     """Run one setup for ``duration_s`` (s) from its state's time, sampled at ``output_hz``."""
     return simulate_state(setup.body, setup.state, setup.drives(), duration_s=duration_s, output_hz=output_hz,
                           ground=setup.ground, progress=progress, cancel=cancel)
+
+
+def start_problem(setup: Setup, reference: Setup | None = None) -> str | None:
+    """Why this setup cannot start, or ``None``: a joint outside its anatomical range
+    (:data:`sim.simulation.ANATOMICAL_RANGE_DEG`; where the ``reference`` setup, the baseline,
+    starts outside it already, its own angle widens the range), or whatever else the simulator
+    refuses."""
+    body = setup.body
+    limits = limit_arrays(body, "anatomical")
+    phi = joint_angles(body, setup.state.angles)
+    ref = joint_angles(body, reference.state.angles) if reference is not None else phi * np.nan
+    for j, name in enumerate(body.joint_names):
+        low, high = np.nanmin([limits[j, 0], ref[j]]), np.nanmax([limits[j, 1], ref[j]])
+        if not low - 1e-9 <= phi[j] <= high + 1e-9:
+            return (f"joint {name!r} would start at {math.degrees(phi[j]):.0f}°, outside its anatomical range "
+                    f"{math.degrees(low):.0f}° to {math.degrees(high):.0f}°")
+    try:
+        build_model(body, setup.state, drive=setup.drives(), ground=setup.ground)
+    except ValueError as e:
+        return str(e)
+    return None
 
 
 def simulate_many(setups: Sequence[Setup], *, duration_s: float, output_hz: float, workers: int | None = None,

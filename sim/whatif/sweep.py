@@ -12,7 +12,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 from .apply import varied_setup
 from .baseline import Baseline
-from .engine import simulate_many
+from .engine import simulate_many, start_problem
 from .variations import BOUNDS, VariationError, validate_variations
 
 #: The most variants one request may ask for.
@@ -139,9 +139,19 @@ def variant_metrics(baseline: Baseline, variants: Sequence[Mapping[str, Any]], *
                     workers: int | None = None, progress=None, cancel=None) -> list[dict[str, Any]]:
     """The metrics of each validated variant of ``baseline``, run as one batch.
 
-    A variant whose simulation explodes gets ``{"error": message}`` instead of metrics.
+    A variant that cannot start (a joint pushed out of its range, a point below the floor) or whose
+    simulation explodes gets ``{"error": message}`` instead of metrics.
     """
     setups = [varied_setup(baseline, v) for v in variants]
-    results = simulate_many(setups, duration_s=duration_s, output_hz=output_hz, workers=workers,
-                            progress=progress, cancel=cancel)
-    return [{"error": str(r)} if isinstance(r, Exception) else r.metrics for r in results]
+    problems = [start_problem(s, baseline.setup) for s in setups]
+    runnable = [s for s, p in zip(setups, problems) if p is None]
+    results = iter(simulate_many(runnable, duration_s=duration_s, output_hz=output_hz, workers=workers,
+                                 progress=progress, cancel=cancel))
+    out = []
+    for problem in problems:
+        if problem is not None:
+            out.append({"error": f"this variant cannot start: {problem}"})
+        else:
+            r = next(results)
+            out.append({"error": str(r)} if isinstance(r, Exception) else r.metrics)
+    return out

@@ -46,3 +46,12 @@ def test_optimiser_beats_the_baseline_and_keeps_the_load_limit(skating):
     assert max_load_ratio(best["metrics"], base) == pytest.approx(best["max_load_ratio"])
     loads = joint_load_peaks(best["metrics"], base)
     assert loads["flagged"] == [] and set(loads["ratio"]) == set(base["peak_joint_force_bw"])
+
+
+def test_a_variant_that_cannot_start_is_a_row_with_its_reason(skating):
+    body, baseline = skating
+    pairs = expand_sweep({"list": [{"takeoff_posture_deg": {"ankle": 30.0}}, {}]}, model="hominoid6",
+                         duration_s=DURATION, joints=body.joint_names, segments=body.segment_names)
+    rows = variant_metrics(baseline, [v for _, v in pairs], duration_s=DURATION, output_hz=RATE)
+    assert "cannot start" in rows[0]["error"] and "'ankle'" in rows[0]["error"] and "anatomical" in rows[0]["error"]
+    assert rows[1] == simulate(baseline.setup, duration_s=DURATION, output_hz=RATE).metrics

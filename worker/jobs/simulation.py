@@ -30,7 +30,7 @@ from sim.simulation import SimulationError, SimulationResult
 from sim.whatif.apply import varied_setup
 from sim.whatif.baseline import Baseline, BaselineError, from_analysis, from_template, reproduction
 from sim.whatif.compare import aligned_curves, joint_load_peaks, metric_differences
-from sim.whatif.engine import simulate
+from sim.whatif.engine import simulate, start_problem
 from sim.whatif.optimise import optimise
 from sim.whatif.sweep import best_rows, expand_sweep, merged, variant_metrics
 from sim.whatif.variations import validate_variations
@@ -271,7 +271,11 @@ def _result_2d(ctx: JobContext, p: Prepared) -> tuple[dict, dict, list[str], Sim
         chosen = p.validate(requested)
     if chosen:
         ctx.progress(0.82, "simulating the variant")
-        variant = simulate(varied_setup(p.baseline, chosen), duration_s=p.duration_s, output_hz=p.rate)
+        setup = varied_setup(p.baseline, chosen)
+        problem = start_problem(setup, p.baseline.setup)
+        if problem:
+            raise JobError("variation_out_of_range", f"This variant cannot start: {problem}. Choose a smaller change.")
+        variant = simulate(setup, duration_s=p.duration_s, output_hz=p.rate)
     else:
         variant = base
     result = variant.to_contract()
