@@ -174,7 +174,7 @@ def mujoco_side_by_side() -> None:
           f"{np.abs(ref - ref2).max() * 1e3:.2e} mm)")
     best_mj = None
     for integrator in ("Euler", "implicitfast", "RK4"):
-        for dt in (2e-3, 1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 5e-6):
+        for dt in (1e-2, 5e-3, 2e-3, 1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 5e-6):
             pts, _ = chain_reference_mujoco(n, L, M, phi0, T, dt, integrator, S)
             err = np.abs(pts - ref).max()
             if err < 1e-3:
@@ -187,10 +187,10 @@ def mujoco_side_by_side() -> None:
         else:
             print(f"   MuJoCo {integrator:<12} never under 1 mm down to 5 µs")
     best_dem = None
-    for scale in (1, 3, 10, 30, 100):
+    for scale in (0.1, 0.3, 1, 3, 10, 30, 100):
         pts, wall, dt = chain_dem(n, L, M, phi0, T, S, scale)
         err = np.abs(pts - ref).max()
-        print(f"   DEM joints {scale:>3}x default stiffness, dt {dt * 1e6:6.1f} µs: error {err * 1e3:.3f} mm, "
+        print(f"   DEM joints {scale:>5g}x default stiffness, dt {dt * 1e6:6.1f} µs: error {err * 1e3:.3f} mm, "
               f"wall {wall * 1e3:8.2f} ms")
         if err < 1e-3 and (best_dem is None or wall < best_dem[0]):
             best_dem = (wall, scale, dt)
