@@ -94,12 +94,14 @@ def prepare(ctx: JobContext) -> Prepared:
         athlete = {"club_id": sim.club_id, "mass_kg": a.mass_kg, "height_m": a.height_m, "sex": a.sex,
                    "discipline": a.discipline}
         analysis_key = markers_key = None
+        surface = "ice" if a.discipline == "figure_skating" else "track"
         if request.get("analysis_id") is not None:
             row = session.get(Analysis, request["analysis_id"])
             if row is None:
                 raise JobError("analysis_gone", "The jump's analysis was deleted before the simulation ran; "
                                                 "analyse the jump again and resubmit.")
             analysis_key = row.data_key
+            surface = (row.options or {}).get("surface", surface)
             markers_key = session.scalars(select(MarkerSet.data_key).where(
                 MarkerSet.club_id == sim.club_id, MarkerSet.jump_id == sim.jump_id)
                 .order_by(MarkerSet.created_at.desc(), MarkerSet.id.desc()).limit(1)).first()
@@ -110,7 +112,7 @@ def prepare(ctx: JobContext) -> Prepared:
     markers = json.loads(ctx.storage.get_bytes(markers_key)) if markers_key and ctx.storage.exists(markers_key) else None
     raw = request.get("variations") or {}
     if request["model"] == "skater3d":
-        from sim import skater3d
+        from sim import skater3d      # the 3-D kernels load only in jobs that need them
         p = Prepared(sim_id, request, athlete, None, None, None, analysis, markers, {}, lambda v: v)
         jump_type, rotations = p.skater3d_jump()
         p.validate = lambda v: skater3d.validate_variations(jump_type, rotations, v)
@@ -121,7 +123,6 @@ def prepare(ctx: JobContext) -> Prepared:
     rate = float(request.get("output_rate_hz", 200.0))
     try:
         if analysis is not None:
-            surface = "ice" if athlete["discipline"] == "figure_skating" else "track"
             t_start = (request.get("from_jump") or {}).get("t_start")
             baseline, film = from_analysis(body, analysis, t_start=t_start, surface=surface), None
         else:
