@@ -67,6 +67,11 @@ class HsvRange:
         """(low, high) as int64 arrays, as the kernels take them."""
         return np.array(self.low, np.int64), np.array(self.high, np.int64)
 
+    @functools.cached_property
+    def weights(self) -> np.ndarray:
+        """``chroma_weights()``, computed once."""
+        return self.chroma_weights()
+
     def chroma_weights(self) -> np.ndarray:
         """BGR weights w with ``bgr @ w`` = the pixel's chroma along this colour's hue (grey gives 0)."""
         h_lo, h_hi = self.low[0], self.high[0] + (180 if self.wraps else 0)
@@ -103,11 +108,38 @@ def find_blobs(frame: np.ndarray, colour: HsvRange, rect: tuple[int, int, int, i
     if x1 - x0 < 3 or y1 - y0 < 3:
         return []
     if weights is None:
-        weights = colour.chroma_weights()
+        weights = colour.weights
     low, high = colour.bounds
     found = _find_blobs_kernel(frame, x0, y0, x1, y1, low, high, colour.wraps, weights, float(min_area_px), float(max_area_px),
                                float(min_fill), float(max_aspect), BLOB_MARGIN_PX, _NEAR, _RING, _APART, _SDIV, _HDIV)
     return [Blob(float(b[0]), float(b[1]), float(b[2]), float(b[3]), bool(b[4])) for b in found]
+
+
+def find_blobs_in_windows(frame: np.ndarray, windows: list[tuple[HsvRange, tuple[int, int, int, int]]], *,
+                          min_area_px: float = 4.0, max_area_px: float = 5000.0, min_fill: float = 0.3,
+                          max_aspect: float = 3.5) -> list[list[Blob]]:
+    """``find_blobs`` for many ``(colour, rect)`` windows of one frame in one compiled call (the
+    tracker's per-frame search: one window per marker); one list of blobs per window."""
+    height, width = frame.shape[:2]
+    n = len(windows)
+    if n == 0:
+        return []
+    rects = np.empty((n, 4), np.int64)
+    lows, highs = np.empty((n, 3), np.int64), np.empty((n, 3), np.int64)
+    wraps = np.empty(n, np.bool_)
+    weights = np.empty((n, 3))
+    for i, (colour, rect) in enumerate(windows):
+        rects[i] = max(rect[0], 0), max(rect[1], 0), min(rect[2], width), min(rect[3], height)
+        lows[i], highs[i] = colour.bounds
+        wraps[i] = colour.wraps
+        weights[i] = colour.weights
+    found = _find_blobs_windows_kernel(frame, rects, lows, highs, wraps, weights, float(min_area_px),
+                                       float(max_area_px), float(min_fill), float(max_aspect), BLOB_MARGIN_PX,
+                                       _NEAR, _RING, _APART, _SDIV, _HDIV)
+    out: list[list[Blob]] = [[] for _ in range(n)]
+    for row in found:
+        out[int(row[0])].append(Blob(float(row[1]), float(row[2]), float(row[3]), float(row[4]), bool(row[5])))
+    return out
 
 
 def find_blobs_everywhere(frame: np.ndarray, colour: HsvRange, *, stride: int = 3, reach_px: int = 30,
@@ -309,6 +341,32 @@ def _dilate_into(mark: np.ndarray, src: np.ndarray, offsets: np.ndarray) -> None
                     yy, xx = y + offsets[k, 0], x + offsets[k, 1]
                     if 0 <= yy < h and 0 <= xx < w:
                         mark[yy, xx] = True
+
+
+@njit(cache=True, nogil=True)
+def _find_blobs_windows_kernel(frame, rects, lows, highs, wraps, weights, min_area, max_area, min_fill, max_aspect,
+                               margin, near_off, ring_off, apart_off, sdiv_table, hdiv_table):
+    """Rows [window, x, y, alpha sum, contrast, at image edge] of the blobs of every window."""
+    parts = []
+    total = 0
+    for i in range(rects.shape[0]):
+        x0, y0, x1, y1 = rects[i, 0], rects[i, 1], rects[i, 2], rects[i, 3]
+        if x1 - x0 < 3 or y1 - y0 < 3:
+            part = np.zeros((0, 5))
+        else:
+            part = _find_blobs_kernel(frame, x0, y0, x1, y1, lows[i], highs[i], wraps[i], weights[i], min_area,
+                                      max_area, min_fill, max_aspect, margin, near_off, ring_off, apart_off,
+                                      sdiv_table, hdiv_table)
+        parts.append(part)
+        total += part.shape[0]
+    out = np.empty((total, 6))
+    row = 0
+    for i in range(len(parts)):
+        for j in range(parts[i].shape[0]):
+            out[row, 0] = i
+            out[row, 1:] = parts[i][j]
+            row += 1
+    return out
 
 
 @njit(cache=True, nogil=True)

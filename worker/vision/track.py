@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from worker.vision.detect import BLOB_MARGIN_PX, Blob, HsvRange, find_blobs, find_blobs_everywhere
+from worker.vision.detect import BLOB_MARGIN_PX, Blob, HsvRange, find_blobs, find_blobs_everywhere, find_blobs_in_windows
 from worker.vision.errors import ExtractionRequestError
 
 
@@ -215,7 +215,6 @@ class Tracker:
         self.specs, self.settings = specs, settings
         self.height, self.width = frame_shape[:2]
         self.groups = colour_groups(specs)
-        self.weights = {s.colour: s.colour.chroma_weights() for s in specs}
         self.states = []
         for k, (spec, blob) in enumerate(zip(specs, seeds)):
             state = _State(spec, self.groups[k], deque(maxlen=settings.history))
@@ -231,14 +230,33 @@ class Tracker:
     def step(self, frame: np.ndarray) -> FrameResult:
         """Detect every marker in the next frame."""
         self.step_index += 1
-        n = len(self.states)
-        out = FrameResult.empty(n)
+        st = self.settings
+        out = FrameResult.empty(len(self.states))
+        # One search window per tracked marker, around its prediction, all searched in one call.
+        plans, windows = [], []
         for members in self.members:
-            tracked = [k for k in members if self.states[k].missed <= self.settings.predict_frames]
-            if tracked:
-                self._match(frame, tracked, out)
-            lost = [k for k in members if self.states[k].missed > self.settings.predict_frames]
-            if lost and self.step_index % self.settings.reacquire_every == 0:
+            tracked = [k for k in members if self.states[k].missed <= st.predict_frames]
+            predictions, gates = [], []
+            for k in tracked:
+                state = self.states[k]
+                px, py = state.prediction(self.step_index)
+                gate = self._gate(state)
+                half = gate + state.radius + BLOB_MARGIN_PX
+                predictions.append((px, py))
+                gates.append(gate)
+                windows.append((state.spec.colour, (int(px - half), int(py - half), int(px + half) + 1, int(py + half) + 1)))
+            plans.append((members, tracked, predictions, gates))
+        found = iter(find_blobs_in_windows(frame, windows, min_area_px=st.min_area_px))
+        for members, tracked, predictions, gates in plans:
+            blobs: list[Blob] = []
+            for _ in tracked:
+                for b in next(found):
+                    if not any(abs(b.x - o.x) < 0.5 and abs(b.y - o.y) < 0.5 for o in blobs):
+                        blobs.append(b)
+            if blobs:
+                self._assign(tracked, predictions, gates, blobs, out)
+            lost = [k for k in members if self.states[k].missed > st.predict_frames]
+            if lost and self.step_index % st.reacquire_every == 0:
                 self._reacquire(frame, lost, members, out)
         for k, state in enumerate(self.states):
             if np.isfinite(out.xy[k, 0]):
@@ -255,26 +273,9 @@ class Tracker:
         gate = self.settings.gate_px + self.settings.gate_growth_px * state.missed
         return gate if len(state.samples) > 1 else max(gate, self.settings.seed_radius_px)
 
-    def _match(self, frame, tracked, out: FrameResult) -> None:
-        """Assign blobs found near the predictions of the ``tracked`` markers of one colour."""
-        st = self.settings
-        colour = self.states[tracked[0]].spec.colour
-        weights = self.weights[colour]
-        low, high = st.area_ratio
-        predictions, gates, blobs = [], [], []
-        for k in tracked:
-            state = self.states[k]
-            px, py = state.prediction(self.step_index)
-            gate = self._gate(state)
-            predictions.append((px, py))
-            gates.append(gate)
-            half = gate + state.radius + BLOB_MARGIN_PX
-            rect = (int(px - half), int(py - half), int(px + half) + 1, int(py + half) + 1)
-            for b in find_blobs(frame, colour, rect, min_area_px=st.min_area_px, weights=weights):
-                if not any(abs(b.x - o.x) < 0.5 and abs(b.y - o.y) < 0.5 for o in blobs):
-                    blobs.append(b)
-        if not blobs:
-            return
+    def _assign(self, tracked, predictions, gates, blobs: list[Blob], out: FrameResult) -> None:
+        """Match the ``tracked`` markers of one colour to the blobs found near their predictions."""
+        low, high = self.settings.area_ratio
         dist = [[math.hypot(b.x - px, b.y - py) for b in blobs] for px, py in predictions]
         allowed = [[dist[i][j] <= gates[i] and not b.at_image_edge
                     and low <= b.area / self.states[k].typical_area <= high for j, b in enumerate(blobs)]
@@ -297,7 +298,7 @@ class Tracker:
         """Look for lost markers in the whole frame, away from the markers of their colour still seen."""
         st = self.settings
         colour = self.states[lost[0]].spec.colour
-        blobs = find_blobs_everywhere(frame, colour, min_area_px=st.min_area_px, weights=self.weights[colour])
+        blobs = find_blobs_everywhere(frame, colour, min_area_px=st.min_area_px)
         taken = [tuple(out.xy[k]) for k in members if np.isfinite(out.xy[k, 0])]
         taken += [self.states[k].prediction(self.step_index) for k in members
                   if k not in lost and not np.isfinite(out.xy[k, 0])]
