@@ -28,6 +28,8 @@ from worker.vision.extract import MarkerTracks, extract_markers  # noqa: E402
 from worker.vision.overlay import marker_bgr, trajectory_plot_png, write_overlay  # noqa: E402
 from worker.vision.track import MarkerSpec  # noqa: E402
 
+MODEL_MARKERS = {"head", "shoulder", "elbow", "wrist", "hip", "knee", "ankle", "heel", "toe"}
+MODEL_MARKERS |= {f"{n}_far" for n in MODEL_MARKERS}   # the names the built-in body models read
 PROGRESS_EVERY = 10          # frames between progress reports (each is a cancellation point)
 TRACKING_SHARE = 0.8         # of the progress bar, with the overlay after it
 
@@ -95,6 +97,10 @@ def run(ctx: JobContext) -> dict:
     data_key = f"{prefix}/markers.json"
     ctx.storage.put_bytes(data_key, marker_json_bytes(data))
     found = {n: round(float(np.isfinite(tracks.xy_px[:, k, 0]).mean()), 4) for k, n in enumerate(tracks.names)}
+    others = [n for n in tracks.names if n not in MODEL_MARKERS]
+    if others:
+        tracks.warnings.append(f"the built-in body models do not read the marker names {', '.join(others)}: "
+                               "map them with marker_map in the analysis request")
     params = {"request": ctx.payload["request"], "overlay_codec": codec}
 
     def save(session) -> None:
