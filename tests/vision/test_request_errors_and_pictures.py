@@ -10,7 +10,6 @@ from tests.vision.render import MARKER_COLOURS
 from worker.vision.errors import ExtractionRequestError
 from worker.vision.extract import extract_markers
 from worker.vision.overlay import marker_bgr, trajectory_plot_png, video_codec, write_overlay
-from worker.vision.track import MarkerSpec
 
 
 def _expect(code, clip, **kwargs):

@@ -9,6 +9,11 @@ projection of the pixel's chroma (colour minus its grey level) on the marker's c
 scaled between the local background (median of a ring around the blob) and the marker's own inner
 pixels. Anti-aliased and motion-blurred edge pixels count by how much marker they hold, uneven light
 cancels (the scale is taken locally), and grey or dark surroundings weigh nothing.
+
+Speed: a search window goes through one jitted kernel (threshold with OpenCV's exact 8-bit
+BGR -> HSV arithmetic, 8-connected labelling, checks, weighted centre), and the tracker hands over
+all of a frame's windows in one call (``find_blobs_in_windows``). ``HsvRange.mask`` is the plain
+OpenCV definition the kernel is tested against.
 """
 from __future__ import annotations
 
