@@ -43,7 +43,7 @@ class TrackingSettings:
     gate_growth_px: float = 2.0           # the gate widens by this much per frame the marker is missed
     predict_frames: int = 15              # frames a missed marker is still predicted before it is lost
     history: int = 5                      # samples in the velocity fit
-    area_ratio: tuple[float, float] = (0.75, 1.35)   # accepted blob area / the marker's reference area
+    area_ratio: tuple[float, float] = (0.75, 1.35)   # accepted blob area / the marker's median area
     min_area_px: float = 6.0              # smallest marker (thresholded pixels)
     reacquire_every: int = 5              # frames between whole-frame searches for a lost marker
     reacquire_radius_px: float = 150.0    # a lost marker sharing its colour is looked for this near its last place
@@ -54,7 +54,6 @@ class _State:
     """What the tracker knows about one marker."""
 
     spec: MarkerSpec
-    group: int
     samples: deque = field(default_factory=lambda: deque(maxlen=5))   # (step, x, y) of recent detections
     areas: deque = field(default_factory=lambda: deque(maxlen=15))    # areas of recent detections
     missed: int = 0
@@ -166,7 +165,6 @@ def seed_detections(frame: np.ndarray, specs: list[MarkerSpec], seeds: dict[str,
     With a seed, the nearest blob of the marker's colour within ``seed_radius_px``; without (the
     colour is the marker's own), the largest blob of that colour in the frame.
     """
-    height, width = frame.shape[:2]
     groups = colour_groups(specs)
     found: list[Blob] = []
     for spec, group in zip(specs, groups):
@@ -217,7 +215,7 @@ class Tracker:
         self.groups = colour_groups(specs)
         self.states = []
         for k, (spec, blob) in enumerate(zip(specs, seeds)):
-            state = _State(spec, self.groups[k], deque(maxlen=settings.history))
+            state = _State(spec, deque(maxlen=settings.history))
             state.add_area(blob.area)
             if prior is not None and prior[k] is not None and np.all(np.isfinite(prior[k][1:])):
                 state.add_sample(*prior[k])
