@@ -283,8 +283,10 @@ def template_setup(body: Body, name: str) -> tuple[Setup, TemplateSpec]:
     return Setup(body, state, None, tracking, ground), spec
 
 
-#: The template's "film" is sampled like a high-speed camera (Hz), whatever rate the result has.
-TEMPLATE_FILM_HZ = 500.0
+#: Sample rate (Hz) of a template's own simulated jump, whatever rate the result has: fine enough
+#: that its joint moments carry the take-off's impulse (the baseline then follows it within a few
+#: millimetres; at a camera's 500 Hz the brief contact blurs and the error reaches 2-3 cm).
+TEMPLATE_FILM_HZ = 2000.0
 
 
 def from_template(body: Body, name: str, *, duration_s: float,
