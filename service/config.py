@@ -54,6 +54,9 @@ class Settings(BaseSettings):
     worker_poll_s: float = Field(1.0, gt=0, description="How often an idle worker looks for work (PostgreSQL also wakes it by NOTIFY).")
     worker_shutdown_grace_s: float = Field(10.0, ge=0, description="On SIGTERM a worker lets its job run this long, then hands it back.")
     worker_concurrency: int = Field(1, ge=1, description="Jobs one `jumplab worker` runs at once (one process each).")
+    worker_jobs_per_process: int = Field(
+        200, ge=1, description="A worker's job process is replaced after this many jobs (bounds leaks; warm numba caches stay)."
+    )
     job_handler_plugins: dict[str, str] = Field(
         default_factory=dict,
         description='Extra job kinds, as {"kind": "package.module:function"}; for site extensions and tests.',

@@ -216,6 +216,7 @@ class _Executor:
         )
         self.process.start()
         child_conn.close()
+        self.jobs_run = 0
 
     def kill(self) -> None:
         if self.process.is_alive():
@@ -263,7 +264,12 @@ class Worker:
                 if claim is None:
                     self._wait_for_work()
                     continue
-                self.supervise(claim)
+                try:
+                    self.supervise(claim)
+                except Exception:  # its lease runs out and another attempt follows
+                    log.exception("supervising job %s failed", claim.job_id)
+                    self._kill_executor()
+                    self.stop_requested.wait(self.settings.worker_poll_s)
                 self.jobs_done += 1
         finally:
             if self.executor is not None:
@@ -309,11 +315,7 @@ class Worker:
     def supervise(self, claim: Claim) -> None:
         """Run one claimed job in the executor and record its outcome."""
         s = self.settings
-        if self.executor is None or not self.executor.process.is_alive():
-            self.executor = _Executor(s)
-        executor = self.executor
-        executor.shared.reset()
-        executor.conn.send(claim)
+        executor = self._send(claim)
         started = time.monotonic()
         interval = min(s.job_lease_s / 3, 1.0)
         next_beat = started + interval
@@ -367,6 +369,23 @@ class Worker:
         except Exception:
             log.exception("could not record the outcome of job %s; its lease will expire", claim.job_id)
         log.info("job %s (%s) attempt %s: %s %s", claim.job_id, claim.kind, claim.attempt, outcome.status, outcome.code)
+
+    def _send(self, claim: Claim) -> _Executor:
+        """Hand the claim to a live executor, starting a fresh one where needed (or due)."""
+        executor = self.executor
+        if executor is not None and (not executor.process.is_alive() or executor.jobs_run >= self.settings.worker_jobs_per_process):
+            self._kill_executor()
+        for _ in range(2):
+            if self.executor is None:
+                self.executor = _Executor(self.settings)
+            self.executor.shared.reset()
+            try:
+                self.executor.conn.send(claim)
+                self.executor.jobs_run += 1
+                return self.executor
+            except OSError:  # it died between two jobs
+                self._kill_executor()
+        raise RuntimeError("cannot start a job process")
 
     def _crashed(self, executor: _Executor) -> Outcome:
         executor.process.join(5)

@@ -117,7 +117,7 @@ def test_sigterm_hands_the_job_back(settings, add_job, job_row, workers):
 def test_200_jobs_over_4_workers_run_exactly_once(settings, add_job, reads, workers, tmp_path):
     log = tmp_path / "runs.log"
     ids = [add_job("count", {"log": str(log)}) for _ in range(200)]
-    workers(4)
+    workers(4, settings.model_copy(update={"worker_jobs_per_process": 40}))
 
     def succeeded() -> int:
         with reads() as s:
@@ -128,7 +128,7 @@ def test_200_jobs_over_4_workers_run_exactly_once(settings, add_job, reads, work
         jobs = s.scalars(select(Job)).all()
     assert all(j.status == "succeeded" and j.attempts == 1 for j in jobs)
     assert sorted(int(line) for line in log.read_text().split()) == ids
-    assert len({j.result["pid"] for j in jobs}) > 1  # the work was shared
+    assert len({j.result["pid"] for j in jobs}) >= 200 // 40  # job processes are replaced after 40 jobs
 
 
 def test_postgresql_workers_wake_on_notify(settings, add_job, job_row, workers, database_url, tmp_path):
