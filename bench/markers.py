@@ -116,6 +116,27 @@ def extraction_child(path: str, names, hsv, seeds, queue) -> None:
                "xy": tracks.xy_px, "interpolated": tracks.interpolated, "warnings": tracks.warnings})
 
 
+def tracking_ms_per_frame(path: Path, names, hsv, seeds, frames: int = 300) -> float:
+    """Detect + track only, on frames decoded beforehand (ms per frame, 12 markers): the cost that
+    the extraction adds to decoding."""
+    import cv2
+
+    from worker.vision.detect import HsvRange
+    from worker.vision.track import MarkerSpec, Tracker, seed_detections
+
+    specs = [MarkerSpec(n, HsvRange.checked(*hsv[n])) for n in names]
+    cap = cv2.VideoCapture(str(path))
+    images = [cap.read()[1] for _ in range(frames)]
+    best = float("inf")
+    for _ in range(2):
+        tracker = Tracker(specs, seed_detections(images[0], specs, seeds), images[0].shape)
+        t0 = time.perf_counter()
+        for image in images[1:]:
+            tracker.step(image)
+        best = min(best, (time.perf_counter() - t0) / (frames - 1) * 1000)
+    return best
+
+
 def overlay_fps(path: Path, names, hsv, xy, interpolated, frames: int) -> tuple[float, str]:
     import cv2
 
@@ -147,19 +168,22 @@ def main() -> None:
     print(f"clip: {args.frames} frames, 800x600, 12 markers, MPEG-4 Part 2, {path.stat().st_size / 2**20:.1f} MiB "
           f"(rendered in {time.perf_counter() - t0:.0f} s)")
 
-    plain, threaded = decode_only(path)
     seeds = {n: [float(v) for v in truth[0, k]] for k, n in enumerate(names)}
     ctx = multiprocessing.get_context("spawn")
-    queue = ctx.Queue()
-    child = ctx.Process(target=extraction_child, args=(str(path), names, hsv, seeds, queue))
-    child.start()
-    result = queue.get()
-    child.join()
-    fps = args.frames / result["elapsed"]
-    print(f"decode only (cv2 read loop):       {plain:8.0f} frames/s")
-    print(f"decode only (threaded FrameReader): {threaded:7.0f} frames/s")
-    print(f"whole extraction (no overlay):      {fps:7.0f} frames/s   ratio to decode-only: {fps / plain:.2f} (goal >= 0.8)")
-    print(f"load average after: {os.getloadavg()[0]:.1f}")
+    for run in (1, 2):              # twice, decode and extraction back to back: the machine is shared
+        plain, threaded = decode_only(path)
+        queue = ctx.Queue()
+        child = ctx.Process(target=extraction_child, args=(str(path), names, hsv, seeds, queue))
+        child.start()
+        result = queue.get()
+        child.join()
+        fps = args.frames / result["elapsed"]
+        print(f"run {run}: decode only (cv2 read loop) {plain:6.0f} frames/s, (threaded FrameReader) {threaded:6.0f}; "
+              f"whole extraction (no overlay) {fps:6.0f} frames/s; ratio {fps / plain:.2f} (goal >= 0.8); "
+              f"load {os.getloadavg()[0]:.1f}")
+    ms = tracking_ms_per_frame(path, names, hsv, seeds)
+    print(f"detect + track alone (frames decoded beforehand): {ms:.2f} ms per frame = {1000 / ms:.0f} frames/s; "
+          f"decoding: {1000 / plain:.2f} ms per frame")
     print(f"extracting process memory: {result['start_rss']:.0f} MiB before, peak {result['peak_rss']:.0f} MiB "
           f"while extracting (+{result['peak_rss'] - result['start_rss']:.0f} MiB)")
     print("  RSS (peak so far) by frames done: "

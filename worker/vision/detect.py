@@ -116,7 +116,7 @@ def find_blobs(frame: np.ndarray, colour: HsvRange, rect: tuple[int, int, int, i
         weights = colour.weights
     low, high = colour.bounds
     found = _find_blobs_kernel(frame, x0, y0, x1, y1, low, high, colour.wraps, weights, float(min_area_px), float(max_area_px),
-                               float(min_fill), float(max_aspect), BLOB_MARGIN_PX, _NEAR, _RING, _APART, _SDIV, _HDIV)
+                               float(min_fill), float(max_aspect), BLOB_MARGIN_PX, _NEAR, _RING_REACH, _APART, _SDIV, _HDIV)
     return [Blob(float(b[0]), float(b[1]), float(b[2]), float(b[3]), bool(b[4])) for b in found]
 
 
@@ -140,7 +140,7 @@ def find_blobs_in_windows(frame: np.ndarray, windows: list[tuple[HsvRange, tuple
         weights[i] = colour.weights
     found = _find_blobs_windows_kernel(frame, rects, lows, highs, wraps, weights, float(min_area_px),
                                        float(max_area_px), float(min_fill), float(max_aspect), BLOB_MARGIN_PX,
-                                       _NEAR, _RING, _APART, _SDIV, _HDIV)
+                                       _NEAR, _RING_REACH, _APART, _SDIV, _HDIV)
     out: list[list[Blob]] = [[] for _ in range(n)]
     for row in found:
         out[int(row[0])].append(Blob(float(row[1]), float(row[2]), float(row[3]), float(row[4]), bool(row[5])))
@@ -275,7 +275,7 @@ def _label_components(mask):
 
 @njit(cache=True, nogil=True)
 def _find_blobs_kernel(frame, x0, y0, x1, y1, low, high, wraps, weights, min_area, max_area, min_fill,
-                       max_aspect, margin, near_off, ring_off, apart_off, sdiv_table, hdiv_table):
+                       max_aspect, margin, near_off, ring_reach, apart_off, sdiv_table, hdiv_table):
     """Rows [x, y, alpha sum, contrast, at image edge] of the blobs in frame[y0:y1, x0:x1] that pass
     the size and shape checks (see ``find_blobs``), in frame coordinates."""
     height, width = frame.shape[0], frame.shape[1]
@@ -308,7 +308,7 @@ def _find_blobs_kernel(frame, x0, y0, x1, y1, low, high, wraps, weights, min_are
         if touches and not edge:
             continue
         c = _weighted_centre_kernel(roi, weights, labels, lab, bx0[lab], by0[lab], bw, bh, margin,
-                                    near_off, ring_off, apart_off)
+                                    near_off, ring_reach, apart_off)
         if c[2] <= 0.0:
             continue
         out[n, 0], out[n, 1], out[n, 2], out[n, 3] = c[0] + x0, c[1] + y0, c[2], c[3]
@@ -323,7 +323,8 @@ def _offsets(size: int) -> np.ndarray:
     return np.stack([ys - size // 2, xs - size // 2], axis=1).astype(np.int64)
 
 
-_NEAR, _RING, _APART = _offsets(5), _offsets(9), _offsets(3)
+_NEAR, _APART = _offsets(5), _offsets(3)
+_RING_REACH = 4
 
 
 @njit(cache=True, nogil=True)
@@ -350,7 +351,7 @@ def _dilate_into(mark: np.ndarray, src: np.ndarray, offsets: np.ndarray) -> None
 
 @njit(cache=True, nogil=True)
 def _find_blobs_windows_kernel(frame, rects, lows, highs, wraps, weights, min_area, max_area, min_fill, max_aspect,
-                               margin, near_off, ring_off, apart_off, sdiv_table, hdiv_table):
+                               margin, near_off, ring_reach, apart_off, sdiv_table, hdiv_table):
     """Rows [window, x, y, alpha sum, contrast, at image edge] of the blobs of every window."""
     parts = []
     total = 0
@@ -360,7 +361,7 @@ def _find_blobs_windows_kernel(frame, rects, lows, highs, wraps, weights, min_ar
             part = np.zeros((0, 5))
         else:
             part = _find_blobs_kernel(frame, x0, y0, x1, y1, lows[i], highs[i], wraps[i], weights[i], min_area,
-                                      max_area, min_fill, max_aspect, margin, near_off, ring_off, apart_off,
+                                      max_area, min_fill, max_aspect, margin, near_off, ring_reach, apart_off,
                                       sdiv_table, hdiv_table)
         parts.append(part)
         total += part.shape[0]
@@ -375,13 +376,14 @@ def _find_blobs_windows_kernel(frame, rects, lows, highs, wraps, weights, min_ar
 
 
 @njit(cache=True, nogil=True)
-def _weighted_centre_kernel(roi, weights, labels, label, bx, by, bw, bh, margin, near_off, ring_off, apart_off):
+def _weighted_centre_kernel(roi, weights, labels, label, bx, by, bw, bh, margin, near_off, ring_reach, apart_off):
     """Alpha-weighted centroid of component ``label``: returns [x, y, alpha sum, contrast].
 
     ``roi`` is the BGR window, ``weights`` the colour's chroma weights (s = bgr @ weights).
     alpha = clip((s - s_bg) / (s_marker - s_bg), 0, 1) on the pixels within 2 px of the component
     and away from other components; s_marker is the mean chroma of the component's inner pixels
-    (those whose 4 neighbours are in it too), s_bg the median chroma of the ring 3-4 px outside it.
+    (those whose 4 neighbours are in it too), s_bg the median chroma of the pixels more than 2 px
+    from it and at most ``ring_reach`` px outside its bounding box.
     """
     rh, rw = labels.shape
     sx0, sy0 = max(bx - margin, 0), max(by - margin, 0)
@@ -394,17 +396,22 @@ def _weighted_centre_kernel(roi, weights, labels, label, bx, by, bw, bh, margin,
                             + roi[sy0 + y, sx0 + x, 2] * weights[2])
     core = np.zeros((h, w), np.bool_)
     other = np.zeros((h, w), np.bool_)
+    has_other = False
     for y in range(h):
         for x in range(w):
             lab = labels[sy0 + y, sx0 + x]
             core[y, x] = lab == label
-            other[y, x] = lab > 0 and lab != label
+            if lab > 0 and lab != label:
+                other[y, x] = True
+                has_other = True
     near = np.zeros((h, w), np.bool_)
-    wide = np.zeros((h, w), np.bool_)
     apart = np.zeros((h, w), np.bool_)
     _dilate_into(near, core, near_off)
-    _dilate_into(wide, core, ring_off)
-    _dilate_into(apart, other, apart_off)
+    if has_other:
+        _dilate_into(apart, other, apart_off)
+    # The ring: outside ``near``, within ring_reach px of the component's box.
+    ry0, rx0 = max(by - ring_reach, 0) - sy0, max(bx - ring_reach, 0) - sx0
+    ry1, rx1 = min(by + bh + ring_reach, rh) - sy0, min(bx + bw + ring_reach, rw) - sx0
     inner_sum, inner_n = 0.0, 0
     core_vals = np.empty(h * w, np.float64)
     n_core = 0
@@ -420,7 +427,7 @@ def _weighted_centre_kernel(roi, weights, labels, label, bx, by, bw, bh, margin,
                         and core[y, x - 1] and core[y, x + 1]:
                     inner_sum += s
                     inner_n += 1
-            elif wide[y, x] and not near[y, x] and not apart[y, x]:
+            elif ry0 <= y < ry1 and rx0 <= x < rx1 and not near[y, x] and not apart[y, x]:
                 ring_vals[n_ring] = s
                 n_ring += 1
     result = np.zeros(4)
