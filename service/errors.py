@@ -9,6 +9,7 @@ from fastapi import FastAPI, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from sqlalchemy.exc import DataError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 log = logging.getLogger(__name__)
@@ -90,6 +91,20 @@ def install_error_handlers(app: FastAPI) -> None:
         else:
             message = str(exc.detail)
         return JSONResponse(error_body(code, message), status_code=exc.status_code, headers=getattr(exc, "headers", None))
+
+    @app.exception_handler(OverflowError)
+    @app.exception_handler(DataError)
+    async def _unstorable_value(_request: Request, exc: Exception):
+        """A value the database cannot hold (an id beyond 64 bits, a NUL in text): bad input, not our fault."""
+        reason = str(getattr(exc, "orig", exc)).splitlines()[0][:200]
+        return JSONResponse(
+            error_body(
+                "value_out_of_range",
+                "A value in the request cannot be stored: a number is too large or a text holds a NUL character. Check ids and texts.",
+                {"reason": reason},
+            ),
+            status_code=422,
+        )
 
     @app.exception_handler(Exception)
     async def _unexpected(_request: Request, exc: Exception):
