@@ -114,10 +114,12 @@ def test_fast_hsv_mask_equals_opencv_pixel_for_pixel():
 def test_connected_components_match_opencv():
     from worker.vision.detect import _label_components
 
-    mask = np.random.default_rng(1).random((60, 70)) > 0.55
-    labels, count = _label_components(mask)
-    ref_count, ref = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
-    assert count == ref_count - 1
-    # The same partition: each of our labels maps onto exactly one of OpenCV's and back.
-    pairs = {(a, b) for a, b in zip(labels[mask], ref[mask])}
-    assert len(pairs) == count and len({a for a, _ in pairs}) == count and len({b for _, b in pairs}) == count
+    grid = np.zeros((41, 41), bool)
+    grid[::2, ::2] = True                                  # the most components a window can hold
+    for mask in (np.random.default_rng(1).random((60, 70)) > 0.55, grid):
+        labels, count = _label_components(mask)
+        ref_count, ref = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
+        assert count == ref_count - 1
+        # The same partition: each of our labels maps onto exactly one of OpenCV's and back.
+        pairs = {(a, b) for a, b in zip(labels[mask], ref[mask])}
+        assert len(pairs) == count and len({a for a, _ in pairs}) == count and len({b for _, b in pairs}) == count

@@ -26,7 +26,7 @@ from numba import njit
 
 from worker.vision.errors import ExtractionRequestError
 
-BLOB_MARGIN_PX = 5        # room around a blob's box for its edge pixels and background ring
+BLOB_MARGIN_PX = 4        # room around a blob's box for its edge pixels and background ring (px)
 
 
 @dataclass(frozen=True)
@@ -235,7 +235,9 @@ def _label_components(mask):
     """8-connected components of a boolean image: (labels 1..n, 0 = background; n)."""
     h, w = mask.shape
     provisional = np.zeros((h, w), np.int32)
-    parent = np.zeros(h * w + 1, np.int64)
+    # A pixel starts a provisional label only when its W, NW, N and NE neighbours are background:
+    # at most one per 2x2 block.
+    parent = np.empty(((h + 1) // 2) * ((w + 1) // 2) + 2, np.int64)
     n = 0
     for y in range(h):
         for x in range(w):
@@ -265,11 +267,11 @@ def _label_components(mask):
             count += 1
             final[root] = count
         final[i] = final[root]
-    labels = np.zeros((h, w), np.int32)
+    labels = provisional
     for y in range(h):
         for x in range(w):
-            if provisional[y, x] > 0:
-                labels[y, x] = final[provisional[y, x]]
+            if labels[y, x] > 0:
+                labels[y, x] = final[labels[y, x]]
     return labels, count
 
 
