@@ -197,3 +197,18 @@ def test_backoff_timestamp_is_in_the_future(settings, add_job, job_row):
     drain(settings)
     job = job_row(job_id)
     assert job.run_after >= before + timedelta(seconds=settings.job_backoff_base_s)
+
+
+def test_enqueue_is_part_of_the_callers_transaction(db, seed, reads):
+    """A request that fails after enqueueing leaves no job behind (and one that commits, exactly one)."""
+    from service.jobs.service import enqueue
+
+    with pytest.raises(RuntimeError), db.begin() as s:
+        enqueue(s, club_id=seed["club_id"], kind="noop", payload={})
+        raise RuntimeError("the request failed later")
+    with reads() as s:
+        assert s.scalar(select(func.count()).select_from(Job)) == 0
+    with db.begin() as s:
+        enqueue(s, club_id=seed["club_id"], kind="noop", payload={"n": 1})
+    with reads() as s:
+        assert s.scalars(select(Job.payload)).all() == [{"n": 1}]
