@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -87,8 +88,7 @@ class HsvRange:
         return direction - direction.sum() / 3.0
 
 
-@dataclass(frozen=True)
-class Blob:
+class Blob(NamedTuple):
     """One candidate marker: sub-pixel centre (px), marker area (px², sum of alpha), chroma contrast."""
 
     x: float
@@ -129,21 +129,20 @@ def find_blobs_in_windows(frame: np.ndarray, windows: list[tuple[HsvRange, tuple
     n = len(windows)
     if n == 0:
         return []
-    rects = np.empty((n, 4), np.int64)
-    lows, highs = np.empty((n, 3), np.int64), np.empty((n, 3), np.int64)
-    wraps = np.empty(n, np.bool_)
-    weights = np.empty((n, 3))
-    for i, (colour, rect) in enumerate(windows):
-        rects[i] = max(rect[0], 0), max(rect[1], 0), min(rect[2], width), min(rect[3], height)
-        lows[i], highs[i] = colour.bounds
-        wraps[i] = colour.wraps
-        weights[i] = colour.weights
+    colours = [c for c, _ in windows]
+    rects = np.array([r for _, r in windows], np.int64)
+    np.clip(rects[:, 0::2], 0, width, out=rects[:, 0::2])
+    np.clip(rects[:, 1::2], 0, height, out=rects[:, 1::2])
+    lows = np.array([c.low for c in colours], np.int64)
+    highs = np.array([c.high for c in colours], np.int64)
+    wraps = np.array([c.wraps for c in colours], np.bool_)
+    weights = np.array([c.weights for c in colours])
     found = _find_blobs_windows_kernel(frame, rects, lows, highs, wraps, weights, float(min_area_px),
                                        float(max_area_px), float(min_fill), float(max_aspect), BLOB_MARGIN_PX,
                                        _NEAR, _RING_REACH, _APART, _SDIV, _HDIV)
     out: list[list[Blob]] = [[] for _ in range(n)]
-    for row in found:
-        out[int(row[0])].append(Blob(float(row[1]), float(row[2]), float(row[3]), float(row[4]), bool(row[5])))
+    for window, x, y, area, contrast, edge in found.tolist():
+        out[int(window)].append(Blob(x, y, area, contrast, edge > 0))
     return out
 
 
