@@ -5,12 +5,16 @@ custom chain or option answer 422 naming what is wrong) and queued as an ``analy
 reads exactly that marker set.  The worker (:mod:`worker.jobs.analysis`) stores the analysis JSON
 and its plots and adds the ``analyses`` row when the job succeeds.  Every analysis is kept; the
 newest is served by default.
+
+The checks come from :mod:`sim.analysis`, imported by :func:`numerics` at the first analysis request:
+:mod:`sim` brings numba and scipy (about 120 MiB), which the API does not carry until it needs them.
 """
 from __future__ import annotations
 
 import csv
 import io
 import json
+from types import ModuleType
 from typing import Any
 
 from sqlalchemy import func, select
@@ -23,8 +27,6 @@ from service.jumps.service import get_jump
 from service.markers.service import latest_marker_set, load_marker_data
 from service.models import Analysis, Athlete, Job
 from service.storage import Storage
-from sim.analysis import AnalysisInputError, check_athlete, check_request
-from sim.analysis import Athlete as AthleteBody
 
 #: Plot names a finished analysis has (see worker/plots/analysis_plots.py).
 PLOTS = ("com_path", "joint_angles", "joint_moments", "joint_forces", "stick_figure")
@@ -35,7 +37,15 @@ def analysis_prefix(club_id: int, jump_id: int, tag: str) -> str:
     return f"clubs/{club_id}/jumps/{jump_id}/analyses/{tag}"
 
 
-def invalid(e: AnalysisInputError) -> ApiError:
+def numerics() -> ModuleType:
+    """:mod:`sim.analysis` (imported on first use; see the module docstring)."""
+    import sim.analysis
+
+    return sim.analysis
+
+
+def invalid(e) -> ApiError:
+    """The 422 of a :class:`sim.analysis.AnalysisInputError`."""
     return ApiError(422, "invalid_analysis", e.message, {"field": e.field} if e.field else None)
 
 
@@ -53,13 +63,14 @@ def create_analysis_job(session: Session, storage: Storage, *, club_id: int, jum
     athlete = session.get(Athlete, jump.athlete_id)
     ms = latest_marker_set(session, jump)
     options = request_options(body)
+    analysis = numerics()
     try:
-        check_request(options, load_marker_data(storage, ms).names, fs_hz=ms.capture_fps)
-    except AnalysisInputError as e:
+        analysis.check_request(options, load_marker_data(storage, ms).names, fs_hz=ms.capture_fps)
+    except analysis.AnalysisInputError as e:
         raise invalid(e) from None
     try:
-        check_athlete(options, AthleteBody(athlete.mass_kg, athlete.height_m, athlete.sex))
-    except AnalysisInputError as e:
+        analysis.check_athlete(options, analysis.Athlete(athlete.mass_kg, athlete.height_m, athlete.sex))
+    except analysis.AnalysisInputError as e:
         raise ApiError(422, "invalid_athlete", f"Athlete {athlete.id}: {e.message}; correct it with "
                                                f"PATCH /api/v1/athletes/{athlete.id}.") from None
     payload = {"jump_id": jump.id, "marker_set_id": ms.id, "options": options,

@@ -7,7 +7,6 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Query, Request, Response
 
 from service.auth import CurrentClub
-from service.compare.figure import comparison_png
 from service.compare.service import comparison, parse_ids
 from service.db import SessionDep
 from service.errors import ApiError
@@ -26,6 +25,8 @@ def get_compare(club: CurrentClub, session: SessionDep, request: Request,
                         jump_ids=parse_ids(jumps, "jumps"), simulation_ids=parse_ids(simulations, "simulations"))
     if format == "json":
         return result
+    from service.compare.figure import comparison_png  # matplotlib, loaded by the first picture asked for
+
     drawn = [(c, it["label"]) for c, it in zip(result["curves"], result["items"]) if c is not None]
     if not drawn:
         raise ApiError(422, "nothing_to_draw", "None of these results has a take-off to align at; compare their metrics as JSON.")

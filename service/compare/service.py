@@ -2,6 +2,9 @@
 
 Metrics are laid out as a table with the differences to the first item; CoM paths and joint angles
 are aligned at take-off (:mod:`sim.whatif.compare`), as JSON and as a PNG.
+
+:mod:`sim` is imported by the functions that use it, at the first comparison: it brings numba and
+scipy (about 120 MiB), which the API does not carry until it needs them.
 """
 
 from __future__ import annotations
@@ -16,8 +19,6 @@ from service.errors import ApiError
 from service.jumps.service import get_jump
 from service.models import Simulation
 from service.simulations.service import get_simulation, latest_analysis
-from sim.body import MODELS, build_body
-from sim.whatif.compare import aligned_curves, metric_differences, side_by_side
 
 MAX_ITEMS = 12
 
@@ -36,8 +37,12 @@ def parse_ids(value: str | None, what: str) -> list[int]:
 
 
 @lru_cache(maxsize=None)
-def joint_pairs(model: str) -> dict[str, tuple[str, str]]:
-    """Joint name → (parent segment, child segment) of a built-in model (topology only)."""
+def joint_pairs(model: str | None) -> dict[str, tuple[str, str]]:
+    """Joint name → (parent segment, child segment) of a built-in model (topology only); {} for any other."""
+    from sim.body import MODELS, build_body
+
+    if model not in MODELS:
+        return {}
     body = build_body(model, mass_kg=70.0, height_m=1.75, sex="male")
     return {j.name: (j.parent, j.child) for j in body.joints}
 
@@ -72,13 +77,15 @@ def comparison(session: Session, storage, *, club_id: int, jump_ids: list[int], 
         raise ApiError(422, "too_few_items", "Compare two or more: give jumps=<id>,<id> and/or simulations=<id>,<id>.")
     if len(jump_ids) + len(simulation_ids) > MAX_ITEMS:
         raise ApiError(422, "too_many_items", f"Compare at most {MAX_ITEMS} jumps and simulations at once.")
+    from sim.whatif.compare import aligned_curves, metric_differences, side_by_side
+
     items = [_jump_item(session, storage, club_id, i) for i in jump_ids]
     items += [_simulation_item(session, storage, club_id, i) for i in simulation_ids]
     first = items[0]["data"].get("metrics") or {}
     out_items, curves = [], []
     for it in items:
         data = it.pop("data")
-        joints = joint_pairs(it["model"]) if it["model"] in MODELS else {}
+        joints = joint_pairs(it["model"])
         try:
             curve = aligned_curves(data, joints) if "t" in data else None
         except ValueError:

@@ -1,13 +1,15 @@
 """Request bodies for simulations (API contract, "Simulation"); ranges are checked by
-:mod:`sim.whatif.variations` so that a single request and a sweep word their errors alike."""
+:mod:`sim.whatif.variations` so that a single request and a sweep word their errors alike.
+
+The variations' descriptions (meaning, range, neutral value) come from that module's ``BOUNDS``
+when the OpenAPI schema is generated, not at import: :mod:`sim` brings numba and scipy (about
+120 MiB), which the API does not carry until it needs them."""
 
 from __future__ import annotations
 
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
-
-from sim.whatif.variations import BOUNDS, allowed_range
 
 SimModel = Literal["hominoid6", "segments12", "skater3d"]
 Objective = Literal["flight_time_s", "jump_height_m", "horizontal_distance_m", "revolutions"]
@@ -16,11 +18,19 @@ TEMPLATES_3D = ("waltz", "axel", "toe_loop", "salchow", "loop", "flip", "lutz")
 
 
 def _doc(name: str) -> str:
+    """What a variation means, per what, its range and its neutral value."""
+    from sim.whatif.variations import BOUNDS, allowed_range
+
     b = BOUNDS[name]
     rng = allowed_range(name, float("inf")).replace("inf", "the duration")
     per = " per joint" if b.keyed == "joint" else (" per joint or segment" if b.keyed else "")
     neutral = "absent" if b.neutral is None else f"{b.neutral:g}"
     return f"{b.meaning}{per}; {rng}; neutral {neutral}."
+
+
+def _variation(name: str, prefix: str = ""):
+    """An optional variation field, described by :func:`_doc` when the schema is generated."""
+    return Field(None, json_schema_extra=lambda schema: schema.update(description=prefix + _doc(name)))
 
 
 class FromJump(BaseModel):
@@ -33,18 +43,18 @@ class Variations(BaseModel):
     """What to change against the baseline. Absent or neutral values give the baseline exactly."""
 
     model_config = ConfigDict(extra="forbid")
-    approach_speed_scale: float | None = Field(None, description=_doc("approach_speed_scale"))
-    thrust_scale: dict[str, float] | None = Field(None, description=_doc("thrust_scale"))
-    takeoff_posture_deg: dict[str, float] | None = Field(None, description=_doc("takeoff_posture_deg"))
-    takeoff_duration_scale: float | None = Field(None, description=_doc("takeoff_duration_scale"))
-    timing_shift_s: dict[str, float] | None = Field(None, description=_doc("timing_shift_s"))
-    free_leg_angle_deg: float | None = Field(None, description=_doc("free_leg_angle_deg"))
-    arm_stop_time_s: float | None = Field(None, description=_doc("arm_stop_time_s"))
-    takeoff_vertical_velocity_m_s: float | None = Field(None, description="skater3d: " + _doc("takeoff_vertical_velocity_m_s"))
-    takeoff_angular_momentum_scale: float | None = Field(None, description="skater3d: " + _doc("takeoff_angular_momentum_scale"))
-    pull_in_time_s: float | None = Field(None, description="skater3d: " + _doc("pull_in_time_s"))
-    pull_in_tightness: float | None = Field(None, description="skater3d: " + _doc("pull_in_tightness"))
-    open_time_s: float | None = Field(None, description="skater3d: " + _doc("open_time_s"))
+    approach_speed_scale: float | None = _variation("approach_speed_scale")
+    thrust_scale: dict[str, float] | None = _variation("thrust_scale")
+    takeoff_posture_deg: dict[str, float] | None = _variation("takeoff_posture_deg")
+    takeoff_duration_scale: float | None = _variation("takeoff_duration_scale")
+    timing_shift_s: dict[str, float] | None = _variation("timing_shift_s")
+    free_leg_angle_deg: float | None = _variation("free_leg_angle_deg")
+    arm_stop_time_s: float | None = _variation("arm_stop_time_s")
+    takeoff_vertical_velocity_m_s: float | None = _variation("takeoff_vertical_velocity_m_s", "skater3d: ")
+    takeoff_angular_momentum_scale: float | None = _variation("takeoff_angular_momentum_scale", "skater3d: ")
+    pull_in_time_s: float | None = _variation("pull_in_time_s", "skater3d: ")
+    pull_in_tightness: float | None = _variation("pull_in_tightness", "skater3d: ")
+    open_time_s: float | None = _variation("open_time_s", "skater3d: ")
 
 
 class Sweep(BaseModel):

@@ -9,6 +9,10 @@ Jobs: a single variant or an optimisation is one ``simulation`` job.  A sweep of
 :data:`CHUNK_VARIANTS` variants is split into ``sweep`` jobs of that many variants each (any
 worker takes any chunk), plus the ``simulation`` job that answers for the whole request: it
 computes whatever chunk no worker has started, waits for the running ones, and assembles the table.
+
+The checks come from :mod:`sim` (body models, variation bounds, sweep expansion), imported by the
+functions that use them at the first simulation request: :mod:`sim` brings numba and scipy (about
+120 MiB), which the API does not carry until it needs them.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ from __future__ import annotations
 import importlib
 import json
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
@@ -27,9 +31,9 @@ from service.jobs.service import enqueue, iso, job_to_dict
 from service.jumps.service import get_jump
 from service.models import Analysis, Athlete, Job, Simulation
 from service.simulations.schemas import TEMPLATES_2D, TEMPLATES_3D, SimulationCreate
-from sim.body import build_body
-from sim.whatif.sweep import SweepTooLarge, expand_sweep
-from sim.whatif.variations import BOUNDS, VariationError, validate_variations
+
+if TYPE_CHECKING:
+    from sim.whatif.variations import VariationError
 
 #: Variants per ``sweep`` job.
 CHUNK_VARIANTS = 100
@@ -124,6 +128,9 @@ def _checked_variations(req: SimulationCreate, joints: list[str], segments: list
 
     validate: the checker of one variant's variations (skater3d's own; default this package's).
     """
+    from sim.whatif.sweep import SweepTooLarge, expand_sweep
+    from sim.whatif.variations import BOUNDS, VariationError, validate_variations
+
     raw = req.variations.model_dump(exclude_none=True) if req.variations else {}
     try:
         if validate is not None:
@@ -180,6 +187,8 @@ def create_simulation(session: Session, *, club_id: int, req: SimulationCreate) 
             raise _invalid(f"{e}.", "invalid_jump") from None
         _checked_variations(req, [], [], validate=lambda v: skater3d.validate_variations(jump_type, rotations, v))
     else:
+        from sim.body import build_body
+
         body = build_body(req.model, mass_kg=athlete.mass_kg, height_m=athlete.height_m, sex=athlete.sex)
         _checked_variations(req, body.joint_names, body.segment_names)
     request = req.model_dump(mode="json", by_alias=True, exclude_none=True)

@@ -1,0 +1,45 @@
+"""The API starts light: numba, scipy and matplotlib (about 150 MiB together) load only with the
+first request that needs them (an analysis, a simulation, a comparison), not at start."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from tests.conftest import ADMIN_KEY
+
+HEAVY = ("numba", "llvmlite", "scipy", "matplotlib", "sim")
+
+PROBE = """
+import json, sys
+from pathlib import Path
+from service.config import Settings
+from service.app import create_app
+
+data = Path(sys.argv[1])
+app = create_app(Settings(data_dir=data, admin_key=sys.argv[2]))
+after_app = sorted({name.split(".")[0] for name in sys.modules})
+app.openapi()                    # the schema describes the variations from sim's bounds
+after_schema = sorted({name.split(".")[0] for name in sys.modules})
+print(json.dumps({"after_app": after_app, "after_schema": after_schema}))
+"""
+
+
+def test_creating_the_app_imports_no_numerics(tmp_path: Path):
+    out = subprocess.run([sys.executable, "-c", PROBE, str(tmp_path / "data"), ADMIN_KEY],
+                         capture_output=True, text=True, check=True, cwd=Path(__file__).resolve().parents[2])
+    loaded = json.loads(out.stdout.strip().splitlines()[-1])
+    assert [m for m in HEAVY if m in loaded["after_app"]] == []
+    assert "fastapi" in loaded["after_app"] and "sqlalchemy" in loaded["after_app"]
+    # the schema is still complete: generating it is what finally reads the bounds
+    assert "sim" in loaded["after_schema"]
+
+
+def test_openapi_describes_each_variation_with_its_range(client):
+    schema = client.get("/openapi.json").json()
+    props = schema["components"]["schemas"]["Variations"]["properties"]
+    assert "0.5 to 1.5" in props["approach_speed_scale"]["description"]
+    assert props["takeoff_vertical_velocity_m_s"]["description"].startswith("skater3d: ")
+    assert all(p.get("description") for p in props.values())
