@@ -122,7 +122,7 @@ def tracking_ms_per_frame(path: Path, names, hsv, seeds, frames: int = 300) -> f
     import cv2
 
     from worker.vision.detect import HsvRange
-    from worker.vision.track import MarkerSpec, Tracker, seed_detections
+    from worker.vision.track import Detections, MarkerSpec, Tracker, seed_detections
 
     specs = [MarkerSpec(n, HsvRange.checked(*hsv[n])) for n in names]
     cap = cv2.VideoCapture(str(path))
@@ -130,9 +130,10 @@ def tracking_ms_per_frame(path: Path, names, hsv, seeds, frames: int = 300) -> f
     best = float("inf")
     for _ in range(2):
         tracker = Tracker(specs, seed_detections(images[0], specs, seeds), images[0].shape)
+        out = Detections.empty(frames, len(specs))
         t0 = time.perf_counter()
-        for image in images[1:]:
-            tracker.step(image)
+        for row, image in enumerate(images[1:], start=1):
+            tracker.step(image, out, row)
         best = min(best, (time.perf_counter() - t0) / (frames - 1) * 1000)
     return best
 

@@ -11,8 +11,8 @@ pixels. Anti-aliased and motion-blurred edge pixels count by how much marker the
 cancels (the scale is taken locally), and grey or dark surroundings weigh nothing.
 
 Speed: a search window goes through one jitted kernel (threshold with OpenCV's exact 8-bit
-BGR -> HSV arithmetic, 8-connected labelling, checks, weighted centre), and the tracker hands over
-all of a frame's windows in one call (``find_blobs_in_windows``). ``HsvRange.mask`` is the plain
+BGR -> HSV arithmetic, 8-connected labelling of the span that holds set pixels, checks, weighted
+centre), which the tracker's own per-frame kernel calls for each marker's window. ``HsvRange.mask`` is the plain
 OpenCV definition the kernel is tested against.
 """
 from __future__ import annotations
@@ -120,32 +120,6 @@ def find_blobs(frame: np.ndarray, colour: HsvRange, rect: tuple[int, int, int, i
     return [Blob(float(b[0]), float(b[1]), float(b[2]), float(b[3]), bool(b[4])) for b in found]
 
 
-def find_blobs_in_windows(frame: np.ndarray, windows: list[tuple[HsvRange, tuple[int, int, int, int]]], *,
-                          min_area_px: float = 4.0, max_area_px: float = 5000.0, min_fill: float = 0.3,
-                          max_aspect: float = 3.5) -> list[list[Blob]]:
-    """``find_blobs`` for many ``(colour, rect)`` windows of one frame in one compiled call (the
-    tracker's per-frame search: one window per marker); one list of blobs per window."""
-    height, width = frame.shape[:2]
-    n = len(windows)
-    if n == 0:
-        return []
-    colours = [c for c, _ in windows]
-    rects = np.array([r for _, r in windows], np.int64)
-    np.clip(rects[:, 0::2], 0, width, out=rects[:, 0::2])
-    np.clip(rects[:, 1::2], 0, height, out=rects[:, 1::2])
-    lows = np.array([c.low for c in colours], np.int64)
-    highs = np.array([c.high for c in colours], np.int64)
-    wraps = np.array([c.wraps for c in colours], np.bool_)
-    weights = np.array([c.weights for c in colours])
-    found = _find_blobs_windows_kernel(frame, rects, lows, highs, wraps, weights, float(min_area_px),
-                                       float(max_area_px), float(min_fill), float(max_aspect), BLOB_MARGIN_PX,
-                                       _NEAR, _RING_REACH, _APART, _SDIV, _HDIV)
-    out: list[list[Blob]] = [[] for _ in range(n)]
-    for window, x, y, area, contrast, edge in found.tolist():
-        out[int(window)].append(Blob(x, y, area, contrast, edge > 0))
-    return out
-
-
 def find_blobs_everywhere(frame: np.ndarray, colour: HsvRange, *, stride: int = 3, reach_px: int = 30,
                           **checks) -> list[Blob]:
     """``find_blobs`` over the whole frame, fast: the colour is first looked for on a grid of every
@@ -192,18 +166,28 @@ def _hsv_mask_kernel(roi, low, high, wraps, sdiv_table, hdiv_table):
     The same fixed-point formulas as ``cv2.cvtColor(..., COLOR_BGR2HSV)`` (12-bit division
     tables), so the mask equals ``HsvRange.mask(cv2.cvtColor(roi, COLOR_BGR2HSV))`` pixel for pixel.
     """
+    mask = np.zeros((roi.shape[0], roi.shape[1]), np.bool_)
+    _hsv_mask_into(mask, roi, low, high, wraps, sdiv_table, hdiv_table)
+    return mask
+
+
+@njit(cache=True, nogil=True)
+def _hsv_mask_into(mask, roi, low, high, wraps, sdiv_table, hdiv_table):
+    """Write ``_hsv_mask_kernel``'s mask into the zeroed ``mask``; return the rows and columns
+    ``(y0, y1, x0, x1)`` that hold its set pixels (empty: y1 <= y0)."""
     h, w = roi.shape[0], roi.shape[1]
-    mask = np.zeros((h, w), np.bool_)
     shift = 12
     half = 1 << (shift - 1)
+    ya, yb, xa, xb = h, 0, w, 0
     for y in range(h):
         for x in range(w):
             b, g, r = np.int64(roi[y, x, 0]), np.int64(roi[y, x, 1]), np.int64(roi[y, x, 2])
             v = max(b, g, r)
-            vmin = min(b, g, r)
-            diff = v - vmin
+            if v < low[2] or v > high[2]:
+                continue
+            diff = v - min(b, g, r)
             s = (diff * sdiv_table[v] + half) >> shift
-            if v < low[2] or v > high[2] or s < low[1] or s > high[1]:
+            if s < low[1] or s > high[1]:
                 continue
             if v == r:
                 hh = g - b
@@ -214,11 +198,11 @@ def _hsv_mask_kernel(roi, low, high, wraps, sdiv_table, hdiv_table):
             hh = (hh * hdiv_table[diff] + half) >> shift
             if hh < 0:
                 hh += 180
-            if wraps:
-                mask[y, x] = hh >= low[0] or hh <= high[0]
-            else:
-                mask[y, x] = low[0] <= hh <= high[0]
-    return mask
+            inside = (hh >= low[0] or hh <= high[0]) if wraps else (low[0] <= hh <= high[0])
+            if inside:
+                mask[y, x] = True
+                ya, yb, xa, xb = min(ya, y), max(yb, y + 1), min(xa, x), max(xb, x + 1)
+    return ya, yb, xa, xb
 
 
 @njit(cache=True, nogil=True)
@@ -281,15 +265,22 @@ def _find_blobs_kernel(frame, x0, y0, x1, y1, low, high, wraps, weights, min_are
     the size and shape checks (see ``find_blobs``), in frame coordinates."""
     height, width = frame.shape[0], frame.shape[1]
     roi = frame[y0:y1, x0:x1]
-    labels, count = _label_components(_hsv_mask_kernel(roi, low, high, wraps, sdiv_table, hdiv_table))
-    rh, rw = labels.shape
+    rh, rw = y1 - y0, x1 - x0
+    mask = np.zeros((rh, rw), np.bool_)
+    ya, yb, xa, xb = _hsv_mask_into(mask, roi, low, high, wraps, sdiv_table, hdiv_table)
+    labels = np.zeros((rh, rw), np.int32)
+    if yb <= ya:
+        return np.zeros((0, 5))
+    # Components are labelled in the rows and columns that hold set pixels only.
+    sub, count = _label_components(mask[ya:yb, xa:xb])
+    labels[ya:yb, xa:xb] = sub
     area = np.zeros(count + 1, np.int64)
     bx0 = np.full(count + 1, rw, np.int64)
     by0 = np.full(count + 1, rh, np.int64)
     bx1 = np.full(count + 1, -1, np.int64)
     by1 = np.full(count + 1, -1, np.int64)
-    for y in range(rh):
-        for x in range(rw):
+    for y in range(ya, yb):
+        for x in range(xa, xb):
             lab = labels[y, x]
             if lab > 0:
                 area[lab] += 1
@@ -348,32 +339,6 @@ def _dilate_into(mark: np.ndarray, src: np.ndarray, offsets: np.ndarray) -> None
                     yy, xx = y + offsets[k, 0], x + offsets[k, 1]
                     if 0 <= yy < h and 0 <= xx < w:
                         mark[yy, xx] = True
-
-
-@njit(cache=True, nogil=True)
-def _find_blobs_windows_kernel(frame, rects, lows, highs, wraps, weights, min_area, max_area, min_fill, max_aspect,
-                               margin, near_off, ring_reach, apart_off, sdiv_table, hdiv_table):
-    """Rows [window, x, y, alpha sum, contrast, at image edge] of the blobs of every window."""
-    parts = []
-    total = 0
-    for i in range(rects.shape[0]):
-        x0, y0, x1, y1 = rects[i, 0], rects[i, 1], rects[i, 2], rects[i, 3]
-        if x1 - x0 < 3 or y1 - y0 < 3:
-            part = np.zeros((0, 5))
-        else:
-            part = _find_blobs_kernel(frame, x0, y0, x1, y1, lows[i], highs[i], wraps[i], weights[i], min_area,
-                                      max_area, min_fill, max_aspect, margin, near_off, ring_reach, apart_off,
-                                      sdiv_table, hdiv_table)
-        parts.append(part)
-        total += part.shape[0]
-    out = np.empty((total, 6))
-    row = 0
-    for i in range(len(parts)):
-        for j in range(parts[i].shape[0]):
-            out[row, 0] = i
-            out[row, 1:] = parts[i][j]
-            row += 1
-    return out
 
 
 @njit(cache=True, nogil=True)

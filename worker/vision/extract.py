@@ -13,7 +13,7 @@ import numpy as np
 from worker.vision.decode import FrameReader, frame_times, iter_frames_backwards, probe, variable_rate_warning
 from worker.vision.errors import ExtractionRequestError
 from worker.vision.gaps import fill_gaps
-from worker.vision.track import (FrameResult, MarkerSpec, Tracker, TrackingSettings, implausible_areas,
+from worker.vision.track import (Detections, MarkerSpec, Tracker, TrackingSettings, implausible_areas,
                                  sample_quality, seed_detections)
 
 Progress = Callable[[int, int], None]      # (frames done, frames in all)
@@ -66,10 +66,12 @@ def extract_markers(path: str, specs: list[MarkerSpec], *, capture_fps: float, s
         if progress is not None:
             progress(done, max(expected, done))
 
-    # Forwards from the seed frame to the end.
+    # Forwards from the seed frame to the end, into rows indexed by frame (grown if the container
+    # announced too few frames).
+    m = len(specs)
+    found = Detections.empty(expected, m)
     reader = FrameReader(path, start=seed_frame)
     frames = iter(reader)
-    forward: list[FrameResult] = []
     try:
         first = next(frames, None)
         if first is None:
@@ -77,36 +79,32 @@ def extract_markers(path: str, specs: list[MarkerSpec], *, capture_fps: float, s
                                          field="seed_frame", code="seed_frame_out_of_range")
         seed_image = first[1]
         seed_blobs = seed_detections(seed_image, specs, seeds, settings)
-        forward.append(FrameResult.of_blobs(seed_blobs))
+        for k, blob in enumerate(seed_blobs):
+            found.record(seed_frame, k, blob, 0.0)
         tick()
         forward_tracker = Tracker(specs, seed_blobs, seed_image.shape, settings)
-        for _, frame in frames:
-            forward.append(forward_tracker.step(frame))
+        for index, frame in frames:
+            if index >= found.frames:
+                found = found.resized(2 * found.frames)
+            forward_tracker.step(frame, found, index)
             tick()
+        n_frames = seed_frame + len(reader.container_ms)
     finally:
         frames.close()
-    n_frames = seed_frame + len(forward)
-    m = len(specs)
-    xy = np.full((n_frames, m, 2), np.nan)
-    area, contrast, residual = (np.full((n_frames, m), np.nan) for _ in range(3))
-    for index, result in enumerate(forward, start=seed_frame):
-        xy[index], area[index], contrast[index], residual[index] = \
-            result.xy, result.area, result.contrast, result.residual
-    del forward
+    found = found.resized(n_frames)
 
     # Backwards from the seed frame to the first, starting with the velocity seen just after the seed.
     ambiguous = set(forward_tracker.ambiguous)
     if seed_frame > 0:
-        prior = [(-1, *xy[seed_frame + 1, k]) if n_frames > seed_frame + 1 else None for k in range(len(specs))]
+        prior = [(-1, *found.xy[seed_frame + 1, k]) if n_frames > seed_frame + 1 else None for k in range(m)]
         backward_tracker = Tracker(specs, seed_blobs, seed_image.shape, settings, prior=prior)
         for index, frame in iter_frames_backwards(path, seed_frame, 0):
-            result = backward_tracker.step(frame)
-            xy[index], area[index], contrast[index], residual[index] = \
-                result.xy, result.area, result.contrast, result.residual
+            backward_tracker.step(frame, found, index)
             tick()
         ambiguous |= backward_tracker.ambiguous
     if progress is not None:
         progress(n_frames, n_frames)
+    xy, area, contrast, residual = found.xy, found.area, found.contrast, found.residual
 
     # Against the marker's own size over the whole clip, a blob too small was partly hidden (also in
     # the seed frame) and one too large was two merged: neither is a measurement.

@@ -3,8 +3,10 @@
 Each marker starts from its detection in the seed frame. In every following frame (forwards to the
 end, then backwards from the seed to the first frame) each marker's position is predicted at constant
 velocity (least-squares slope of its last few samples), blobs of its colour are searched for in a
-window around the prediction, and the markers of one colour are matched to the blobs by
-``scipy.optimize.linear_sum_assignment`` on the distance to the prediction, with a gate. A blob
+window around the prediction, and the markers of one colour are matched to the blobs by minimum
+total distance to the predictions, with a gate: where no blob passes the gate of two markers that
+is each marker's nearest blob (decided in the compiled per-frame step, ``tracking_kernels``),
+otherwise ``scipy.optimize.linear_sum_assignment`` decides. A blob
 within reach of two markers of one colour (the two have merged, e.g. knees crossing) is given to
 neither; a blob of the wrong size (a merged pair, a marker half hidden) is not a marker. A marker
 not found stays ``NaN`` in that frame; one lost for longer than ``predict_frames`` is searched for
@@ -14,15 +16,14 @@ colour: two markers lost where they merged stay ``NaN`` rather than risk a swap.
 """
 from __future__ import annotations
 
-import math
-import statistics
-from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from worker.vision.detect import BLOB_MARGIN_PX, Blob, HsvRange, find_blobs, find_blobs_everywhere, find_blobs_in_windows
+from worker.vision import tracking_kernels as kern
+from worker.vision.detect import _APART, _HDIV, _NEAR, _RING_REACH, _SDIV, BLOB_MARGIN_PX, Blob, HsvRange, find_blobs, \
+    find_blobs_everywhere
 from worker.vision.errors import ExtractionRequestError
 
 
@@ -50,80 +51,34 @@ class TrackingSettings:
 
 
 @dataclass
-class _State:
-    """What the tracker knows about one marker."""
+class Detections:
+    """Detections per frame (rows) and marker: position (NaN when not found), blob area (px²),
+    chroma contrast and distance from the prediction as a fraction of the gate (NaN: found without
+    one). The tracker writes one row per frame into these arrays: no per-frame objects."""
 
-    spec: MarkerSpec
-    samples: deque = field(default_factory=lambda: deque(maxlen=5))   # (step, x, y) of recent detections
-    areas: deque = field(default_factory=lambda: deque(maxlen=15))    # areas of recent detections
-    missed: int = 0
-    typical_area: float = 0.0    # the marker's area (px²) now: median of its recent detections
-    radius: float = 0.0          # radius (px) of a disc of that area
-    velocity: tuple[float, float] = (0.0, 0.0)   # px per step, least-squares slope of the samples
-    restart: bool = False        # found again after a loss: drop the old samples at the next one
+    xy: np.ndarray         # (frames, markers, 2) px
+    area: np.ndarray       # (frames, markers)
+    contrast: np.ndarray   # (frames, markers)
+    residual: np.ndarray   # (frames, markers)
 
-    def add_area(self, area: float) -> None:
-        self.areas.append(area)
-        self.typical_area = statistics.median(self.areas)
-        self.radius = math.sqrt(self.typical_area / math.pi)
-
-    def add_sample(self, step: int, x: float, y: float) -> None:
-        if self.restart:
-            self.samples.clear()
-            self.restart = False
-        self.samples.append((step, x, y))
-        n = len(self.samples)
-        if n < 2:
-            self.velocity = (0.0, 0.0)
-            return
-        mt = mx = my = 0.0
-        for t, sx, sy in self.samples:
-            mt, mx, my = mt + t, mx + sx, my + sy
-        mt, mx, my = mt / n, mx / n, my / n
-        stt = sxt = syt = 0.0
-        for t, sx, sy in self.samples:
-            dt = t - mt
-            stt, sxt, syt = stt + dt * dt, sxt + dt * (sx - mx), syt + dt * (sy - my)
-        self.velocity = (sxt / stt, syt / stt)
-
-    def forget_motion(self) -> None:
-        """After a loss the old velocity says nothing: the next sample starts the motion afresh."""
-        self.restart = True
+    @classmethod
+    def empty(cls, frames: int, markers: int) -> "Detections":
+        return cls(np.full((frames, markers, 2), np.nan), *(np.full((frames, markers), np.nan) for _ in range(3)))
 
     @property
-    def last(self) -> tuple[float, float]:
-        return self.samples[-1][1], self.samples[-1][2]
+    def frames(self) -> int:
+        return self.xy.shape[0]
 
-    def prediction(self, step: int) -> tuple[float, float]:
-        """Constant-velocity prediction (px) at ``step``."""
-        t, x, y = self.samples[-1]
-        return x + self.velocity[0] * (step - t), y + self.velocity[1] * (step - t)
+    def record(self, row: int, k: int, blob: Blob, residual: float) -> None:
+        self.xy[row, k] = blob.x, blob.y
+        self.area[row, k], self.contrast[row, k], self.residual[row, k] = blob.area, blob.contrast, residual
 
-
-@dataclass
-class FrameResult:
-    """Detections of one frame, per marker: position (NaN when not found), blob area (px²), chroma
-    contrast and distance from the prediction as a fraction of the gate (NaN: found without one)."""
-
-    xy: np.ndarray         # (markers, 2) px
-    area: np.ndarray       # (markers,)
-    contrast: np.ndarray   # (markers,)
-    residual: np.ndarray   # (markers,)
-
-    @classmethod
-    def empty(cls, markers: int) -> "FrameResult":
-        return cls(np.full((markers, 2), np.nan), np.full(markers, np.nan), np.full(markers, np.nan),
-                   np.full(markers, np.nan))
-
-    def record(self, k: int, blob: Blob, residual: float) -> None:
-        self.xy[k] = blob.x, blob.y
-        self.area[k], self.contrast[k], self.residual[k] = blob.area, blob.contrast, residual
-
-    @classmethod
-    def of_blobs(cls, blobs: list[Blob]) -> "FrameResult":
-        out = cls.empty(len(blobs))
-        for k, b in enumerate(blobs):
-            out.record(k, b, 0.0)
+    def resized(self, frames: int) -> "Detections":
+        """The first ``frames`` rows, padded with NaN rows when there are fewer."""
+        out = Detections.empty(frames, self.xy.shape[1])
+        n = min(frames, self.frames)
+        out.xy[:n], out.area[:n], out.contrast[:n], out.residual[:n] = \
+            self.xy[:n], self.area[:n], self.contrast[:n], self.residual[:n]
         return out
 
 
@@ -204,7 +159,12 @@ def seed_detections(frame: np.ndarray, specs: list[MarkerSpec], seeds: dict[str,
 
 
 class Tracker:
-    """Tracks markers frame by frame from their seed detections (in either direction of time)."""
+    """Tracks markers frame by frame from their seed detections (in either direction of time).
+
+    The per-frame work runs in ``tracking_kernels.track_step`` on the state arrays held here; this
+    class finishes what the kernel hands back: the assignment of markers of one colour competing for
+    a blob (``scipy.optimize.linear_sum_assignment``) and the whole-frame search for lost markers.
+    """
 
     def __init__(self, specs: list[MarkerSpec], seeds: list[Blob], frame_shape: tuple[int, int],
                  settings: TrackingSettings = TrackingSettings(),
@@ -213,115 +173,120 @@ class Tracker:
         self.specs, self.settings = specs, settings
         self.height, self.width = frame_shape[:2]
         self.groups = colour_groups(specs)
-        self.states = []
-        for k, (spec, blob) in enumerate(zip(specs, seeds)):
-            state = _State(spec, deque(maxlen=settings.history))
-            state.add_area(blob.area)
+        m = len(specs)
+        self.members = [[k for k in range(m) if self.groups[k] == g] for g in sorted(set(self.groups))]
+        self._order = np.array([k for members in self.members for k in members], np.int64)
+        self._group_start = np.cumsum([0] + [len(members) for members in self.members]).astype(np.int64)
+        self._lows = np.array([s.colour.low for s in specs], np.int64).reshape(m, 3)
+        self._highs = np.array([s.colour.high for s in specs], np.int64).reshape(m, 3)
+        self._wraps = np.array([s.colour.wraps for s in specs], np.bool_)
+        self._weights = np.array([s.colour.weights for s in specs], np.float64).reshape(m, 3)
+        st = settings
+        self._cfg = np.zeros(13)
+        self._cfg[[kern.GATE, kern.GROWTH, kern.SEED_RADIUS, kern.PREDICT, kern.AREA_LO, kern.AREA_HI, kern.MIN_AREA,
+                   kern.MAX_AREA, kern.MIN_FILL, kern.MAX_ASPECT, kern.REACQUIRE_EVERY, kern.MARGIN, kern.RING_REACH]] = [
+            st.gate_px, st.gate_growth_px, st.seed_radius_px, st.predict_frames, st.area_ratio[0], st.area_ratio[1],
+            st.min_area_px, 5000.0, 0.3, 3.5, st.reacquire_every, BLOB_MARGIN_PX, _RING_REACH]
+        # Marker state (see tracking_kernels' docstring).
+        self._samples = np.zeros((m, settings.history, 3))
+        self._n_samples = np.zeros(m, np.int64)
+        self._velocity = np.zeros((m, 2))
+        self._restart = np.zeros(m, np.bool_)
+        self._areas = np.zeros((m, kern.AREA_HISTORY))
+        self._n_areas = np.zeros(m, np.int64)
+        self._area_next = np.zeros(m, np.int64)
+        self._typical_area = np.zeros(m)
+        self._radius = np.zeros(m)
+        self._missed = np.zeros(m, np.int64)
+        # Scratch of one frame: each colour's candidate blobs, their distances and gates.
+        self._cand = np.zeros((len(self.members), kern.MAX_CANDIDATES, 5))
+        self._n_cand = np.zeros(len(self.members), np.int64)
+        self._dist = np.zeros((m, kern.MAX_CANDIDATES))
+        self._allowed = np.zeros((m, kern.MAX_CANDIDATES), np.bool_)
+        self._gate = np.zeros(m)
+        for k, blob in enumerate(seeds):
+            kern.add_area(self._areas, self._n_areas, self._area_next, self._typical_area, self._radius, k, float(blob.area))
             if prior is not None and prior[k] is not None and np.all(np.isfinite(prior[k][1:])):
-                state.add_sample(*prior[k])
-            state.add_sample(0, blob.x, blob.y)
-            self.states.append(state)
-        self.members = [[k for k in range(len(specs)) if self.groups[k] == g] for g in sorted(set(self.groups))]
+                self._add_sample(k, *prior[k])
+            self._add_sample(k, 0, blob.x, blob.y)
         self.step_index = 0
         self.ambiguous: set[tuple[str, ...]] = set()   # markers of one colour lost together: never guessed
 
-    def step(self, frame: np.ndarray) -> FrameResult:
-        """Detect every marker in the next frame."""
+    def _add_sample(self, k: int, step: int, x: float, y: float) -> None:
+        kern.add_sample(self._samples, self._n_samples, self._velocity, self._restart, k, float(step), float(x), float(y))
+
+    def step(self, frame: np.ndarray, out: Detections, row: int) -> None:
+        """Detect every marker in the next frame, into row ``row`` of ``out``."""
         self.step_index += 1
-        st = self.settings
-        out = FrameResult.empty(len(self.states))
-        # One search window per tracked marker, around its prediction, all searched in one call.
-        plans, windows = [], []
-        for members in self.members:
-            tracked = [k for k in members if self.states[k].missed <= st.predict_frames]
-            predictions, gates = [], []
-            for k in tracked:
-                state = self.states[k]
-                px, py = state.prediction(self.step_index)
-                gate = self._gate(state)
-                half = gate + state.radius + BLOB_MARGIN_PX
-                predictions.append((px, py))
-                gates.append(gate)
-                windows.append((state.spec.colour, (int(px - half), int(py - half), int(px + half) + 1, int(py + half) + 1)))
-            plans.append((members, tracked, predictions, gates))
-        found = iter(find_blobs_in_windows(frame, windows, min_area_px=st.min_area_px))
-        for members, tracked, predictions, gates in plans:
-            blobs: list[Blob] = []
-            for _ in tracked:
-                for b in next(found):
-                    if not any(abs(b.x - o.x) < 0.5 and abs(b.y - o.y) < 0.5 for o in blobs):
-                        blobs.append(b)
-            if blobs:
-                self._assign(tracked, predictions, gates, blobs, out)
-            lost = [k for k in members if self.states[k].missed > st.predict_frames]
-            if lost and self.step_index % st.reacquire_every == 0:
-                self._reacquire(frame, lost, members, out)
-        for k, state in enumerate(self.states):
-            if np.isfinite(out.xy[k, 0]):
-                state.add_sample(self.step_index, float(out.xy[k, 0]), float(out.xy[k, 1]))
-                state.add_area(float(out.area[k]))
-                state.missed = 0
-            else:
-                state.missed += 1
-        return out
+        needs = kern.track_step(
+            frame, self.step_index, self._lows, self._highs, self._wraps, self._weights, self._order,
+            self._group_start, self._cfg, _NEAR, _APART, _SDIV, _HDIV, self._samples, self._n_samples,
+            self._velocity, self._restart, self._areas, self._n_areas, self._area_next, self._typical_area,
+            self._radius, self._missed, out.xy, out.area, out.contrast, out.residual, row, self._cand,
+            self._n_cand, self._dist, self._allowed, self._gate)
+        if not needs.any():
+            return
+        for g, members in enumerate(self.members):
+            if needs[g] & kern.NEEDS_ASSIGNMENT:
+                self._assign(g, members, out, row)
+            if needs[g] & kern.NEEDS_SEARCH:
+                self._reacquire(frame, [k for k in members if self._missed[k] > self.settings.predict_frames],
+                                members, out, row)
+        kern.update_states(self.step_index, out.xy, out.area, row, self._samples, self._n_samples, self._velocity,
+                           self._restart, self._areas, self._n_areas, self._area_next, self._typical_area,
+                           self._radius, self._missed)
 
-    def _gate(self, state: _State) -> float:
-        """Largest accepted distance from the prediction (px); as wide as the seed search while the
-        marker's velocity is still unknown (one sample)."""
-        gate = self.settings.gate_px + self.settings.gate_growth_px * state.missed
-        return gate if len(state.samples) > 1 else max(gate, self.settings.seed_radius_px)
+    def _assign(self, g: int, members: list[int], out: Detections, row: int) -> None:
+        """Match the tracked markers of colour ``g`` to its candidate blobs by minimum total distance,
+        where one candidate passes for several markers (the kernel left the distances and checks)."""
+        tracked = np.array([k for k in members if self._missed[k] <= self.settings.predict_frames], np.int64)
+        nc = int(self._n_cand[g])
+        allowed = self._allowed[tracked, :nc]
+        cost = np.where(allowed, self._dist[tracked, :nc], 1e6)
+        chosen = np.full(len(tracked), -1, np.int64)
+        for i, j in zip(*linear_sum_assignment(cost)):
+            if allowed[i, j]:
+                chosen[i] = j
+        kern.record_assigned(tracked, chosen, g, self._cand, self._dist, self._gate, self._radius, out.xy, out.area,
+                             out.contrast, out.residual, row)
 
-    def _assign(self, tracked, predictions, gates, blobs: list[Blob], out: FrameResult) -> None:
-        """Match the ``tracked`` markers of one colour to the blobs found near their predictions."""
-        low, high = self.settings.area_ratio
-        dist = [[math.hypot(b.x - px, b.y - py) for b in blobs] for px, py in predictions]
-        allowed = [[dist[i][j] <= gates[i] and not b.at_image_edge
-                    and low <= b.area / self.states[k].typical_area <= high for j, b in enumerate(blobs)]
-                   for i, k in enumerate(tracked)]
-        if len(tracked) == 1:
-            options = [j for j in range(len(blobs)) if allowed[0][j]]
-            assigned = {0: min(options, key=lambda j: dist[0][j])} if options else {}
-        else:
-            cost = np.where(np.array(allowed), np.array(dist), 1e6)
-            rows, cols = linear_sum_assignment(cost)
-            assigned = {int(i): int(j) for i, j in zip(rows, cols) if allowed[i][j]}
-        for i, j in assigned.items():
-            # A blob also within reach of an unmatched marker of this colour may be the two merged.
-            if any(i2 != i and i2 not in assigned and dist[i2][j] < 2.0 * self.states[tracked[i2]].radius + gates[i2]
-                   for i2 in range(len(tracked))):
-                continue
-            out.record(tracked[i], blobs[j], dist[i][j] / gates[i])
+    def _last(self, k: int) -> tuple[float, float]:
+        """Marker ``k``'s last detected position (px)."""
+        last = self._samples[k, self._n_samples[k] - 1]
+        return float(last[1]), float(last[2])
 
-    def _reacquire(self, frame, lost, members, out: FrameResult) -> None:
+    def _reacquire(self, frame, lost: list[int], members: list[int], out: Detections, row: int) -> None:
         """Look for lost markers in the whole frame, away from the markers of their colour still seen."""
         st = self.settings
-        colour = self.states[lost[0]].spec.colour
+        colour = self.specs[lost[0]].colour
         blobs = find_blobs_everywhere(frame, colour, min_area_px=st.min_area_px)
-        taken = [tuple(out.xy[k]) for k in members if np.isfinite(out.xy[k, 0])]
-        taken += [self.states[k].prediction(self.step_index) for k in members
-                  if k not in lost and not np.isfinite(out.xy[k, 0])]
+        xy = out.xy[row]
+        taken = [tuple(xy[k]) for k in members if np.isfinite(xy[k, 0])]
+        taken += [kern.prediction(self._samples, self._n_samples, self._velocity, k, float(self.step_index))
+                  for k in members if k not in lost and not np.isfinite(xy[k, 0])]
         for k in lost:
-            state = self.states[k]
+            last = self._last(k)
+            typical, radius = self._typical_area[k], self._radius[k]
             free = []
             for b in blobs:
-                ratio = b.area / state.typical_area
+                ratio = b.area / typical
                 if b.at_image_edge or not st.area_ratio[0] <= ratio <= st.area_ratio[1]:
                     continue
-                if any(np.hypot(b.x - t[0], b.y - t[1]) < 3 * state.radius + st.gate_px for t in taken):
+                if any(np.hypot(b.x - t[0], b.y - t[1]) < 3 * radius + st.gate_px for t in taken):
                     continue
-                distance = np.hypot(b.x - state.last[0], b.y - state.last[1])
+                distance = np.hypot(b.x - last[0], b.y - last[1])
                 if len(members) > 1 and distance > st.reacquire_radius_px:
                     continue
                 # Identity: the blob must lie clearly nearer this marker's last place than that of any
                 # other lost marker of its colour (two lost where they merged cannot be told apart).
-                rivals = [j for j in lost if j != k and np.hypot(b.x - self.states[j].last[0], b.y - self.states[j].last[1])
-                          < 2.0 * distance + state.radius]
+                rivals = [j for j in lost if j != k and np.hypot(b.x - self._last(j)[0], b.y - self._last(j)[1])
+                          < 2.0 * distance + radius]
                 if rivals:
-                    self.ambiguous.add(tuple(sorted([state.spec.name] + [self.states[j].spec.name for j in rivals])))
+                    self.ambiguous.add(tuple(sorted([self.specs[k].name] + [self.specs[j].name for j in rivals])))
                     continue
                 free.append((distance, b))
             if free:
                 distance, b = min(free, key=lambda item: item[0])
-                out.record(k, b, np.nan)
+                out.record(row, k, b, np.nan)
                 taken.append((b.x, b.y))
-                state.forget_motion()
+                self._restart[k] = True       # the old velocity says nothing after a loss
