@@ -1,7 +1,7 @@
 """The baseline of a what-if: the initial state and joint drive that reproduce a jump.
 
 From a jump's analysis (contract shape: ``t``, ``com``, ``segments.<s>.angle``,
-``joints.<j>.moment``, ``phases``, ``metrics``) the baseline takes, at ``t_start`` (default the
+``joints.<j>.moment``, ``phases``, ``metrics``) the baseline takes, at ``t_start`` (default just before the
 start of the take-off contact):
 
 * the **initial state**: segment angles and angular velocities, whole-body CoM position and
@@ -24,7 +24,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from sim.body import Body, standing_angles
-from sim.simulation import AngleTracking, Ground, SimulationResult, TorqueDrive, initial_state, joint_angles
+from sim.simulation import (FRICTION_ICE, FRICTION_TRACK, AngleTracking, Ground, SimulationResult, TorqueDrive,
+                            initial_state, joint_angles)
+from sim.dem.stiffness import G
 
 from .engine import Setup, simulate
 from .posture import point_paths
@@ -37,6 +39,10 @@ TRACKING_DAMPING = 1.0
 COM_TOLERANCE_M = 0.02
 ANGLE_TOLERANCE_DEG = 3.0
 TEMPLATES = ("long_jump", "skating_jump")
+#: A baseline from an analysis starts this long (s) before the take-off contact, where the record
+#: has it: the simulation then builds the contact's forces itself (a start inside the contact would
+#: lose the friction spring's stretch, and the foot would slip until it is rebuilt).
+TOUCHDOWN_LEAD_S = 0.01
 
 
 class BaselineError(ValueError):
@@ -122,7 +128,7 @@ def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | N
         raise BaselineError("the analysis needs at least 4 samples at increasing times")
     takeoff = _phase(analysis, "takeoff")
     if t_start is None:
-        t_start = float(takeoff["t_start"]) if takeoff else float(t[0])
+        t_start = max(float(t[0]), float(takeoff["t_start"]) - TOUCHDOWN_LEAD_S) if takeoff else float(t[0])
     if not (t[0] <= t_start <= t[-3]):
         raise BaselineError(f"t_start = {t_start:g} s is outside the analysed record ({t[0]:g} to {t[-3]:g} s)")
     ang = np.stack([_filled(t, _series(segs[s]["angle"], f"the {s} angle")) for s in body.segment_names], 1)
@@ -158,7 +164,7 @@ def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | N
         ground_y = float(np.interp(metrics["takeoff_time_s"], t, com[:, 1]) - metrics["takeoff_com_height_m"])
     lowest = _lowest_contact_point(body, at(ang), at(com))
     ground_y = min(ground_y, lowest)   # a film whose foot starts below the estimated floor lowers the floor
-    ground = Ground.ice(ground_y) if surface == "ice" else Ground.track(ground_y)
+    ground = foot_ground(body, surface, ground_y)
     stance = stance_suffix(body, at(ang), at(com))
     free = None if "foot_far" not in body.segment_names else ("_far" if stance == "" else "")
     to = (float(takeoff["t_start"]), float(takeoff["t_end"])) if takeoff else (t_start, t_start)
@@ -215,20 +221,44 @@ def _pose(body: Body, deg: Mapping[str, float], stand: np.ndarray) -> dict[str, 
     return out
 
 
-#: Long jump touch-down (deg): the support leg planted ahead, trunk upright, free leg trailing.
-LONG_JUMP_POSE = {"trunk": 95.0, "thigh": 120.0, "shank": 115.0, "foot": 10.0, "upper_arm": 70.0,
+#: Long jump touch-down (deg): the support leg planted ahead with the knee nearly straight (Lees et
+#: al. 1994: 165-170° at touch-down), trunk upright, free leg trailing.
+LONG_JUMP_POSE = {"trunk": 93.03, "thigh": 122.8, "shank": 117.8, "foot": 20.0, "upper_arm": 70.0,
                   "forearm": 120.0, "thigh_far": 60.0, "shank_far": -20.0, "foot_far": -110.0,
                   "upper_arm_far": 120.0, "forearm_far": 150.0}
 #: Skating take-off (deg): a deep knee bend on the skating leg, arms back, free leg behind.
-SKATING_POSE = {"trunk": 70.0, "thigh": 135.0, "shank": 65.0, "foot": 0.0, "upper_arm": 120.0,
+SKATING_POSE = {"trunk": 70.96, "thigh": 141.52, "shank": 80.13, "foot": -9.57, "upper_arm": 120.0,
                 "forearm": 140.0, "thigh_far": 60.0, "shank_far": -10.0, "foot_far": -100.0,
                 "upper_arm_far": 120.0, "forearm_far": 140.0}
+
+#: The foot-ground contact of the what-if simulations: one foot under 8 body weights sinks
+#: :data:`FOOT_CONTACT_DEPTH_M`, with :data:`FOOT_CONTACT_DAMPING_RATIO` of critical damping.  The
+#: simulator's segments are rigid and its tracked joints stiff, so this spring stands for all the
+#: compliance a real take-off leg has below the knee: heel pad, shoe, track or blade, and the
+#: ankle's and foot's give.  With the simulator's own stiff floor (5 mm) a planted leg hits like a
+#: strut and the take-off is over in 0.02-0.05 s at 20-70 body weights.
+FOOT_CONTACT_DEPTH_M = 0.05
+FOOT_CONTACT_DAMPING_RATIO = 0.06
+FOOT_CONTACT_LOAD_BW = 8.0
+
+
+def foot_ground(body: Body, surface: str = "track", height_m: float = 0.0) -> Ground:
+    """The floor of a what-if simulation: ``track`` (μ 0.8) or ``ice`` (μ 0.01) at ``height_m``
+    (m), with the compliant foot contact above (per contact point: k = 8 BW / (2 × depth) N/m,
+    damping ζ of critical for half the body on one point)."""
+    m = float(body.masses.sum())
+    k = FOOT_CONTACT_LOAD_BW * m * G / (2.0 * FOOT_CONTACT_DEPTH_M)
+    b = 2.0 * FOOT_CONTACT_DAMPING_RATIO * math.sqrt(k * m / 2.0)
+    friction = FRICTION_ICE if surface == "ice" else FRICTION_TRACK
+    return Ground(height_m=height_m, friction=friction, stiffness_n_m=k, damping_n_s_m=b)
 
 
 @dataclass(frozen=True)
 class TemplateSpec:
-    """A template take-off: the touch-down pose, CoM velocity (m/s), the support leg's angular
-    velocity (rad/s), the joint-angle program (deg at fractions of the take-off time), surface."""
+    """A template take-off: the touch-down pose (deg), CoM velocity (m/s), the support leg's angular
+    velocity (rad/s), the take-off time T (s), the joint-angle program (deg at the fractions
+    ``(0, mid_fraction, 1, 2.2)`` of T, the first being the pose's own), surface and the tracking's
+    natural frequency (Hz)."""
 
     pose: Mapping[str, float]
     com_velocity: tuple[float, float]
@@ -237,25 +267,42 @@ class TemplateSpec:
     program: Mapping[str, tuple[float, ...]]
     surface: str
     tracking_hz: float
+    mid_fraction: float = 0.45
+
+    @property
+    def program_fractions(self) -> tuple[float, ...]:
+        """Program sample times as fractions of the take-off time; the last one holds into the flight."""
+        return (0.0, self.mid_fraction, 1.0, 2.2)
 
 
-#: Program sample times as fractions of the take-off time; the last one holds into the flight.
-PROGRAM_FRACTIONS = (0.0, 0.45, 1.0, 2.2)
+#: The templates, tuned (a random search over the pose, program, T and tracking frequency, on a
+#: 62 kg female and a 70 kg male body of both 2-D models) to the published take-offs:
+#:
+#: ``long_jump``: touch-down at 9.0 m/s (a good club to national athlete; elite 9.5-11 m/s, Hay 1986;
+#: Lees et al. 1994), take-off after 0.11-0.12 s of contact (published 0.11-0.13 s) at 3.0-3.3 m/s
+#: vertical and 7.3-8.0 m/s horizontal (a loss of 1-1.7 m/s; published 1-2 m/s), take-off angle
+#: 20-24° (published 18-24°), ground reaction peaking at 9-11 body weights (published 8-12 on the
+#: impact) and about 4 on average.
+#:
+#: ``skating_jump``: from a deep knee bend gliding at 4 m/s, 0.13 s of push (published 0.1-0.15 s),
+#: leaving the ice at 2.5-2.6 m/s vertical (King et al. 2004: 2-3 m/s for single to triple jumps,
+#: flights of 0.45-0.7 s) and 4 m/s horizontal (King et al.: 3-4.5 m/s), ground reaction peaking at
+#: 4-5 body weights.
 TEMPLATE_SPECS = {
-    "long_jump": TemplateSpec(LONG_JUMP_POSE, (9.0, -0.3), -6.0, 0.12,
-                              {"hip": (None, 5.0, -20.0, -10.0), "knee": (None, -20.0, -3.0, -20.0),
-                               "ankle": (None, 10.0, -30.0, 0.0), "shoulder": (None, 20.0, 60.0, 60.0),
+    "long_jump": TemplateSpec(LONG_JUMP_POSE, (9.0, -0.3), 0.0, 0.1265,
+                              {"hip": (None, 3.46, -5.0, -10.0), "knee": (None, -17.04, -8.12, -20.0),
+                               "ankle": (None, -3.62, -40.0, 0.0), "shoulder": (None, 20.0, 60.0, 60.0),
                                "elbow": (None, 60.0, 40.0, 40.0), "hip_far": (None, 40.0, 80.0, 60.0),
                                "knee_far": (None, -90.0, -70.0, -40.0), "shoulder_far": (None, -20.0, -40.0, -30.0),
                                "elbow_far": (None, 30.0, 30.0, 30.0), "ankle_far": (None, 0.0, 0.0, 0.0),
-                               "neck": (None, 0.0, 0.0, 0.0)}, "track", 15.0),
-    "skating_jump": TemplateSpec(SKATING_POSE, (4.0, 0.0), 0.0, 0.15,
-                                 {"hip": (None, 20.0, 0.0, 10.0), "knee": (None, -40.0, -3.0, -10.0),
-                                  "ankle": (None, 5.0, -25.0, 0.0), "shoulder": (None, 60.0, 150.0, 150.0),
+                               "neck": (None, 0.0, 0.0, 0.0)}, "track", 11.24, 0.6),
+    "skating_jump": TemplateSpec(SKATING_POSE, (4.0, 0.0), 0.0, 0.1362,
+                                 {"hip": (None, 37.04, 11.87, 10.0), "knee": (None, -47.82, -2.60, -10.0),
+                                  "ankle": (None, 25.0, -13.44, 0.0), "shoulder": (None, 60.0, 150.0, 150.0),
                                   "elbow": (None, 20.0, 30.0, 30.0), "hip_far": (None, 40.0, 90.0, 60.0),
                                   "knee_far": (None, -100.0, -100.0, -60.0), "shoulder_far": (None, 60.0, 150.0, 150.0),
                                   "elbow_far": (None, 20.0, 30.0, 30.0), "ankle_far": (None, 0.0, 0.0, 0.0),
-                                  "neck": (None, 0.0, 0.0, 0.0)}, "ice", 15.0),
+                                  "neck": (None, 0.0, 0.0, 0.0)}, "ice", 7.985, 0.5595),
 }
 
 
@@ -271,7 +318,7 @@ def template_setup(body: Body, name: str) -> tuple[Setup, TemplateSpec]:
     state = initial_state(body, pose, omega, com_velocity=spec.com_velocity, clearance_m=0.0)
     phi0 = joint_angles(body, state.angles)
     stand_phi = joint_angles(body, stand)
-    t = np.array(PROGRAM_FRACTIONS) * spec.takeoff_s
+    t = np.array(spec.program_fractions) * spec.takeoff_s
     program = {}
     for k, j in enumerate(body.joint_names):
         values = spec.program.get(j, spec.program.get(j.removesuffix("_far")))
@@ -279,13 +326,12 @@ def template_setup(body: Body, name: str) -> tuple[Setup, TemplateSpec]:
                                          for v in values[1:]]
         program[j] = np.radians(deg)
     tracking = AngleTracking(t, program, natural_hz=spec.tracking_hz)
-    ground = Ground.ice() if spec.surface == "ice" else Ground.track()
-    return Setup(body, state, None, tracking, ground), spec
+    return Setup(body, state, None, tracking, foot_ground(body, spec.surface)), spec
 
 
 #: Sample rate (Hz) of a template's own simulated jump, whatever rate the result has: fine enough
-#: that its joint moments carry the take-off's impulse (the baseline then follows it within a few
-#: millimetres; at a camera's 500 Hz the brief contact blurs and the error reaches 2-3 cm).
+#: that its joint moments carry the take-off's impulse (the baseline follows it within a few
+#: millimetres; from the same jump at a camera's 500 Hz within 1-6 mm).
 TEMPLATE_FILM_HZ = 2000.0
 
 

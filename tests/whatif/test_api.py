@@ -286,11 +286,11 @@ def test_whole_chain_markers_analysis_simulation(client, club, athlete, jump, dr
 
 def test_a_variant_beyond_a_joint_range_fails_with_the_reason(client, club, athlete, drain):
     _, headers = club
-    r = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "template": "skating_jump",
-                               "variations": {"takeoff_posture_deg": {"ankle": 30.0}}, "animation": False, **SHORT})
+    r = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump",
+                               "variations": {"takeoff_posture_deg": {"knee": 20.0}}, "animation": False, **SHORT})
     assert r.status_code == 202
     drain()
     body = client.get(f"/api/v1/simulations/{r.json()['id']}", headers=headers).json()
     assert body["status"] == "failed" and "result" not in body
-    assert body["job"]["error"]["code"] == "variation_out_of_range" and "ankle" in body["job"]["error"]["message"]
+    assert body["job"]["error"]["code"] == "variation_out_of_range" and "knee" in body["job"]["error"]["message"]
     assert body["job"]["attempts"] == 1 and body["pictures"] == "none"

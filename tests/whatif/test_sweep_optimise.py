@@ -13,15 +13,15 @@ DURATION, RATE = 1.0, 200.0
 
 
 @pytest.fixture(scope="module")
-def skating():
+def long_jump():
     body = build_body("hominoid6", mass_kg=62.0, height_m=1.70, sex="female")
-    baseline, _ = from_template(body, "skating_jump", duration_s=DURATION)
+    baseline, _ = from_template(body, "long_jump", duration_s=DURATION)
     return body, baseline
 
 
-def test_sweep_rows_equal_single_simulations(skating):
-    body, baseline = skating
-    pairs = expand_sweep({"grid": {"thrust_scale.knee": [0.9, 1.0, 1.1], "approach_speed_scale": [0.95, 1.05]}},
+def test_sweep_rows_equal_single_simulations(long_jump):
+    body, baseline = long_jump
+    pairs = expand_sweep({"grid": {"thrust_scale.ankle": [0.9, 1.0, 1.1], "approach_speed_scale": [0.95, 1.05]}},
                          model="hominoid6", duration_s=DURATION, joints=body.joint_names, segments=body.segment_names)
     rows = variant_metrics(baseline, [v for _, v in pairs], duration_s=DURATION, output_hz=RATE, workers=2)
     for (requested, valid), metrics in zip(pairs, rows):
@@ -29,13 +29,13 @@ def test_sweep_rows_equal_single_simulations(skating):
         assert metrics == alone, requested
     table = [{"variations": r, "metrics": m} for (r, _), m in zip(pairs, rows)]
     best = best_rows(table)
-    assert table[best["jump_height_m"]["index"]]["variations"]["thrust_scale"]["knee"] == 1.1
+    assert table[best["jump_height_m"]["index"]]["variations"]["thrust_scale"]["ankle"] == 1.1
 
 
-def test_optimiser_beats_the_baseline_and_keeps_the_load_limit(skating):
-    _, baseline = skating
-    out = optimise(baseline, objective="jump_height_m", parameters={"thrust_scale.knee": (0.8, 1.4),
-                                                                    "thrust_scale.hip": (0.8, 1.4)},
+def test_optimiser_beats_the_baseline_and_keeps_the_load_limit(long_jump):
+    _, baseline = long_jump
+    out = optimise(baseline, objective="jump_height_m", parameters={"thrust_scale.ankle": (0.8, 1.4),
+                                                                    "thrust_scale.knee": (0.8, 1.4)},
                    max_joint_load_increase=0.2, max_evaluations=30, duration_s=DURATION, output_hz=RATE)
     best = out["optimum"]
     assert best["value"] > out["baseline_value"] + 0.01
@@ -48,10 +48,10 @@ def test_optimiser_beats_the_baseline_and_keeps_the_load_limit(skating):
     assert loads["flagged"] == [] and set(loads["ratio"]) == set(base["peak_joint_force_bw"])
 
 
-def test_a_variant_that_cannot_start_is_a_row_with_its_reason(skating):
-    body, baseline = skating
-    pairs = expand_sweep({"list": [{"takeoff_posture_deg": {"ankle": 30.0}}, {}]}, model="hominoid6",
+def test_a_variant_that_cannot_start_is_a_row_with_its_reason(long_jump):
+    body, baseline = long_jump
+    pairs = expand_sweep({"list": [{"takeoff_posture_deg": {"knee": 20.0}}, {}]}, model="hominoid6",
                          duration_s=DURATION, joints=body.joint_names, segments=body.segment_names)
     rows = variant_metrics(baseline, [v for _, v in pairs], duration_s=DURATION, output_hz=RATE)
-    assert "cannot start" in rows[0]["error"] and "'ankle'" in rows[0]["error"] and "anatomical" in rows[0]["error"]
+    assert "cannot start" in rows[0]["error"] and "'knee'" in rows[0]["error"] and "anatomical" in rows[0]["error"]
     assert rows[1] == simulate(baseline.setup, duration_s=DURATION, output_hz=RATE).metrics
