@@ -34,6 +34,12 @@ G = 9.81
 SURFACES = ("track", "ice")
 #: The fewest frames an analysis accepts.
 MIN_FRAMES = max(min_run_samples(DEFAULT_ORDER), 20)
+#: A foot point low over the ground touches it only while it rises or sinks slower than this
+#: (m/s), besides moving slower than :data:`sim.phases.CONTACT_SPEED_LIMIT_M_S` on a track.  A
+#: pushing toe leaves the floor upwards at a few tenths of a metre per second and speeds up by
+#: about 0.1 m/s per ms: on speed alone the take-off of simulated jumps was found 7-12 ms late (the
+#: CoM then 0.07-0.12 m/s slower), with this within a frame (tests/analysis/test_simulator_round_trip.py).
+FOOT_CONTACT_VERTICAL_SPEED_M_S = 0.5
 
 
 class AnalysisInputError(ValueError):
@@ -510,8 +516,7 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
             fy = sum(e.force[:, 1] for e in measured if e.segment == f)
             foot_contact[f] = contact_from_force(fy, weight)
         else:
-            foot_contact[f] = contact_from_feet(pts, {p: kin.point_vel[p] for p in pts}, ground_y,
-                                                glide=opts.surface == "ice")
+            foot_contact[f] = _foot_contact(pts, kin.point_vel, ground_y, glide=opts.surface == "ice")
     contact = np.zeros(n, bool)
     for c in foot_contact.values():
         contact |= c
@@ -574,6 +579,18 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
                           ground_y=ground_y, contact=contact, phases=phases, metrics=metrics, filter=filt,
                           segment_lengths=seg_lengths, residual_force=residual_f, residual_moment=residual_m,
                           warnings=warnings, body_weight_n=weight)
+
+
+def _foot_contact(points: Mapping[str, np.ndarray], velocities: Mapping[str, np.ndarray], ground_y: float,
+                  glide: bool) -> np.ndarray:
+    """Per-frame contact of one foot: some point of it low, slow (unless gliding on ice) and
+    moving up or down slower than :data:`FOOT_CONTACT_VERTICAL_SPEED_M_S`."""
+    out = np.zeros(next(iter(points.values())).shape[0], bool)
+    for p, xy in points.items():
+        one, v = {p: xy}, {p: velocities[p]}
+        vertical = contact_from_feet(one, v, ground_y, speed_limit_m_s=FOOT_CONTACT_VERTICAL_SPEED_M_S, glide=True)
+        out |= vertical if glide else vertical & contact_from_feet(one, v, ground_y)
+    return out
 
 
 def _leftover_on_feet(body: Body, kin: Kinematics, measured: list[ExternalLoad],

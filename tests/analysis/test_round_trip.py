@@ -74,7 +74,12 @@ def test_com_and_takeoff_velocity_within_1_percent(trip):
     assert err < 0.01 * v_to
     m = res.metrics
     i = np.searchsorted(sj.t, m["takeoff_time_s"] - 1e-9)
-    assert abs(m["takeoff_time_s"] - sj.takeoff_time) < 0.03
+    # The synthetic toe lifts off before the prescribed ground force has faded at T (its force pulls
+    # the rising foot down in the last 40 ms, see synthetic.py): T is not in the foot's kinematics.
+    # The take-off found lies between the toe's lift-off (1 mm above its stance height) and T.
+    toe_y = sj.markers["toe"][:, 1]
+    lift_off = sj.t[np.flatnonzero((toe_y - toe_y[np.searchsorted(sj.t, 0.0)] > 1e-3) & (sj.t > 0))[0]]
+    assert lift_off - 1e-9 <= m["takeoff_time_s"] <= sj.takeoff_time + 1e-9, (lift_off, m["takeoff_time_s"])
     got = np.array([m["takeoff_velocity_x_m_s"], m["takeoff_velocity_y_m_s"]])
     assert np.hypot(*(got - sj.body_com_vel[i])) < 0.01 * v_to
     assert [p.name for p in res.phases] == ["takeoff", "flight"]
@@ -87,8 +92,10 @@ def test_ground_reaction_is_what_the_body_needs(trip):
     c = res.contact[sl]
     err = np.sqrt(np.mean(np.sum((res.ground_force[sl][c] - need[sl][c]) ** 2, axis=1)))
     assert err < 0.05 * np.hypot(*need[sl][c].T).max()
-    # in flight the ballistic CoM leaves no residual force at the root
-    assert np.sqrt(np.mean(res.residual_force[sl][~c] ** 2)) < 0.05 * body.weight_n
+    # in flight the ballistic CoM (from T on: until then the synthetic ground force still acts on
+    # the lifted toe) leaves no residual force at the root
+    ballistic = ~c & (sj.t[sl] >= sj.takeoff_time - 1e-9)
+    assert np.sqrt(np.mean(res.residual_force[sl][ballistic] ** 2)) < 0.05 * body.weight_n
 
 
 def test_with_a_force_plate_the_full_body_is_solved_from_the_ground_up(seg12):
