@@ -1,44 +1,240 @@
-"""The analysis reads the simulator's jumps with the simulator's own conventions.
+"""Round trip with the simulator: a simulated jump, filmed at 500 Hz with 0.5 mm of noise, analysed.
 
-A hominoid6 body flies 0.8 s in the distinct-element simulator (sim.simulation) under known joint
-torques (sinusoids); its segment frames give the marker paths (a joint marker midway between the
-two segments' end points, which the joint springs hold a millimetre or so apart).  The analysis of
-those noise-free paths (100 Hz cut-off) must give back the torques the simulator applied, with the
-contract's sign convention and joint names, and the simulator's CoM velocity.
+A ``hominoid6`` and a ``segments12`` body (70 kg, 1.80 m) jump in the distinct-element simulator
+(:mod:`sim.simulation`) from a crouch: the joints track a smooth (quintic) extension to upright
+standing over 0.2 s plus a sin² torque burst (knee, hip, ankle, shoulder), so the toes leave a
+track-like floor (5·10⁵ N/m and 2000 N s/m per contact point) 0.11 s after the push starts, at
+6.1-6.3 body weights and 2.5 m/s.  The camera sees a joint marker midway between the two segments'
+joint end points (the springs hold them a fraction of a millimetre apart); the clip starts 0.1 s
+before the push, for the filter to start up, and ends in the air 20 ms before landing.  The known
+loads are the simulator's joint torques (muscle + tracking + range limits); with the corrected
+spring scheme the joint forces are central, so those are also the net moments about the marker.
 
-With 0.5 mm of noise the cut-off must drop to about 25 Hz, and the simulated segments' joint-spring
-vibrations above that make the moments miss by 15-28 % of their peak in this trial: a limit of the
-simulated data (springs ringing), reported to the simulator's owner, not tested here.
+Measured (residual-analysis cut-off 17.7-18.3 Hz; RMS error over four noise draws, % of the
+joint's peak |moment| over push and flight; peaks 550 N m at the hip of hominoid6, 270 N m per hip
+of segments12):
+
+* noise-free film (100 Hz cut-off): every joint within 1.4 % (the neck of segments12; the others
+  0.1-1.1 %) in the push and in the flight: the analysis' Newton-Euler and the simulator agree,
+  and the springs do not ring into the film (joint damping 0.1 of critical; raised to critical it
+  changes none of these figures).
+* with noise, in flight: 0.2-3.2 %, within the issue's 5 % (asserted), except the neck (below).
+* with noise, in the push (take-off contact): hominoid6 hip 4.4 %, knee 7.8 %, ankle 6.7 %,
+  shoulder and elbow 6.5 %; segments12 hip 9-10 %, knee 12-13 %, ankle 8.5-9 %, shoulder and
+  elbow 10-10.5 %.  **The issue's 5 % is not reached there**, for two physical reasons:
+  (1) without a force plate the ground reaction is what the whole body leaves over (Σ m a), so
+  the moments of the support leg carry the acceleration noise of every segment above it times its
+  lever arm (40 kg of trunk about a metre up; segments12 splits that load between two legs of half
+  the moment each, hence its larger fractions); (2) a realistic 0.11 s push raises the moments from
+  zero to their peak in 50 ms, with content above the 18 Hz that 0.5 mm of noise allows: even
+  noise-free, a 25 Hz cut-off costs the push 1-6 %.  Asserted there: 14 % (the reachable), and 7 %
+  for the noise-free film at 25 Hz.
+* the neck of segments12: the head's moments are small (peak 13 N m) and the noise of the head
+  marker on its lever leaves 1.0-1.4 N m: asserted as under 2 N m.
+* CoM velocity: 0.5-0.7 % RMS of the take-off speed (asserted 1 %).  Take-off velocity: against
+  the simulator's own take-off figure at the same 500 Hz (its first flight sample) 0.3-0.8 %
+  (asserted 1 %); against the exact instant the toes leave 0.5-1.2 % (asserted 1.5 %): film
+  finds take-off to a frame or two (0.8-2.9 ms late; asserted 4 ms), and gravity changes the
+  vertical velocity by 0.02 m/s (0.8 % of 2.4 m/s) per 2 ms frame.
 """
+from __future__ import annotations
+
+import math
+
 import numpy as np
 import pytest
 
 from sim.analysis import Athlete, MarkerSet, analyse_markers
 from sim.body import build_body, standing_angles
+from sim.simulation import AngleTracking, Ground, TorqueDrive, initial_state, joint_angles, simulate
 
-simulation = pytest.importorskip("sim.simulation")
+FPS = 500.0
+NOISE_M = 0.0005
+DRAWS = 4  # noise realisations, one generator with a fixed seed
+PUSH_START_S = 0.3  # the body settles on the floor before
+PUSH_S = 0.2
+LEAD_S = 0.1  # film before the push
+CROUCH_DEG = {"shank": 60, "thigh": 125, "trunk": 60, "upper_arm": 120, "forearm": 150}
+BURST_NM = {"knee": 300, "hip": -300, "ankle": -200, "shoulder": 60}  # both legs together
+FLOOR = Ground(stiffness_n_m=5e5, damping_n_s_m=2000.0)
+ATHLETE = Athlete(70.0, 1.80, "male")
+
+
+def _sided(body, name):
+    return [name + s for s in ("", "_far") if name + s in body.segment_names + body.joint_names]
+
+
+def simulated_jump(model: str):
+    """(body, simulation result): a crouch jump driven by angle tracking and a torque burst."""
+    body = build_body(model, mass_kg=ATHLETE.mass_kg, height_m=ATHLETE.height_m, sex=ATHLETE.sex)
+    stand = standing_angles(body)
+    crouch = stand.copy()
+    for name, deg in CROUCH_DEG.items():
+        for s in _sided(body, name):
+            crouch[body.index(s)] = math.radians(deg)
+    t = np.linspace(0.0, 1.2, 1201)
+    s = np.clip((t - PUSH_START_S) / PUSH_S, 0.0, 1.0)
+    extend = s ** 3 * (10 - 15 * s + 6 * s * s)
+    phi0, phi1 = joint_angles(body, crouch), joint_angles(body, stand)
+    track = AngleTracking(t, {j: phi0[i] + (phi1[i] - phi0[i]) * extend for i, j in enumerate(body.joint_names)})
+    burst = np.sin(np.pi * s) ** 2
+    legs = 0.5 if model == "segments12" else 1.0
+    torques = {j: legs * v * burst for name, v in BURST_NM.items() for j in _sided(body, name)}
+    run = simulate(body, initial_state(body, crouch), [track, TorqueDrive(t, torques)],
+                   duration_s=1.0, output_hz=FPS, ground=FLOOR)
+    return body, run
+
+
+def camera_markers(body, run) -> dict[str, np.ndarray]:
+    """Each named point's path; a joint's marker midway between its two segments' end points."""
+    paths: dict[str, list[np.ndarray]] = {}
+    for i, seg in enumerate(body.segments):
+        c, th = run.positions[:, i], run.angles[:, i]
+        for name, p in seg.points.items():
+            d = np.asarray(p) - np.asarray(seg.com_local)
+            paths.setdefault(name, []).append(
+                c + np.stack([np.cos(th) * d[0] - np.sin(th) * d[1], np.sin(th) * d[0] + np.cos(th) * d[1]], 1))
+    return {k: np.mean(v, axis=0) for k, v in paths.items()}
+
+
+class Trial:
+    """A simulated jump, its film and the windows compared (push, flight)."""
+
+    def __init__(self, model: str):
+        self.body, self.run = simulated_jump(model)
+        self.takeoff_s = self.run.events["takeoff"]["t_s"]
+        self.landing_s = self.run.events["landing"]["t_s"]
+        self.clip = (self.run.t >= PUSH_START_S - LEAD_S - 1e-9) & (self.run.t <= self.landing_s - 0.02)
+        self.t = self.run.t[self.clip]
+        self.markers = {k: v[self.clip] for k, v in camera_markers(self.body, self.run).items()}
+        self.push = (self.t >= PUSH_START_S) & (self.t < self.takeoff_s)
+        self.flight = (self.t >= self.takeoff_s) & (self.t <= self.t[-1] - 0.04)  # the filter's end
+        self.moment = {j: self.run.joint(j)["moment"][self.clip] for j in self.body.joint_names}
+        self.peak = {j: np.abs(m[self.push | self.flight]).max() for j, m in self.moment.items()}
+        self.v_takeoff = np.array(self.run.events["takeoff"]["com_velocity"])
+
+    def analyse(self, markers, cutoff_hz=None):
+        options = {"model": self.body.model}
+        if cutoff_hz is not None:
+            options["filter"] = {"cutoff_hz": cutoff_hz}
+        return analyse_markers(MarkerSet.from_arrays(self.t, markers), ATHLETE, options)
+
+    def moment_rms(self, results, joint: str, window: np.ndarray) -> float:
+        """RMS error (N m) of the joint moment over ``window`` and over all ``results``."""
+        sq = [np.mean((r.joint(joint)[1] - self.moment[joint])[window] ** 2) for r in results]
+        return float(np.sqrt(np.mean(sq)))
+
+    def com_velocity_rms(self, results) -> float:
+        w = self.push | self.flight
+        sq = [np.mean(np.sum((r.kinematics.body_com_vel - self.run.com_velocity[self.clip])[w] ** 2, 1))
+              for r in results]
+        return float(np.sqrt(np.mean(sq)))
+
+
+@pytest.fixture(scope="module", params=["hominoid6", "segments12"])
+def trial(request):
+    tr = Trial(request.param)
+    tr.clean = tr.analyse(tr.markers, cutoff_hz=100.0)
+    rng = np.random.default_rng(500)
+    tr.noisy = [tr.analyse({k: v + rng.normal(0.0, NOISE_M, v.shape) for k, v in tr.markers.items()})
+                for _ in range(DRAWS)]
+    return tr
+
+
+def test_the_simulated_jump_is_a_realistic_take_off(trial):
+    run, body = trial.run, trial.body
+    before = run.t < trial.takeoff_s
+    assert 0.09 < trial.takeoff_s - PUSH_START_S < 0.14
+    assert 4.0 < run.ground_reaction[before, 1].max() / body.weight_n < 8.0
+    assert 2.0 < np.hypot(*trial.v_takeoff) < 3.0
+    assert run.joint_gaps[before].max() < 1e-3  # the springs hold the joints (the issue's 1 mm)
+
+
+def test_noise_free_film_gives_back_the_simulated_moments(trial):
+    """Newton-Euler from the film and the simulator's torques agree (100 Hz cut-off)."""
+    res = trial.clean
+    for j in trial.body.joint_names:
+        for window in (trial.push, trial.flight):
+            assert trial.moment_rms([res], j, window) < 0.02 * trial.peak[j], j  # measured 0.1-1.4 %
+    assert trial.com_velocity_rms([res]) < 0.001 * np.hypot(*trial.v_takeoff)
+
+
+def test_noise_free_film_at_a_noise_cut_off_costs_the_push_a_few_percent(trial):
+    """The filter alone, at 25 Hz: the push's moments miss by 1.1-6.0 % (reason 2 of the docstring)."""
+    res = trial.analyse(trial.markers, cutoff_hz=25.0)
+    for j in trial.body.joint_names:
+        assert trial.moment_rms([res], j, trial.push) < 0.07 * trial.peak[j], j
+
+
+def test_noisy_film_cut_off_from_residual_analysis(trial):
+    for res in trial.noisy:
+        assert res.filter["method"] == "residual_analysis"
+        assert 12.0 < res.filter["cutoff_hz"] < 25.0
+        assert res.filter["noise_rms_m"] == pytest.approx(NOISE_M, rel=0.5)
+        assert [p.name for p in res.phases] == ["takeoff", "flight"]
+
+
+def test_noisy_film_moments_in_flight_within_5_percent(trial):
+    for j in trial.body.joint_names:
+        err = trial.moment_rms(trial.noisy, j, trial.flight)
+        if j == "neck":  # a 13 N m joint: the head marker's noise on its lever (module docstring)
+            assert err < 2.0, err
+        else:
+            assert err < 0.05 * trial.peak[j], (j, err / trial.peak[j])  # measured 0.2-3.4 %
+
+
+def test_noisy_film_moments_in_the_push_within_what_the_noise_allows(trial):
+    """Not the issue's 5 %: the support leg's moments carry the whole body's noise (docstring)."""
+    worst = 0.0
+    for j in trial.body.joint_names:
+        err = trial.moment_rms(trial.noisy, j, trial.push)
+        if j == "neck":
+            assert err < 2.0, err
+            continue
+        worst = max(worst, err / trial.peak[j])
+        assert err < 0.14 * trial.peak[j], (j, err / trial.peak[j])  # measured 4.4-12.9 %
+    assert worst > 0.02  # the noise shows: a check that the noise reached the analysis
+
+
+def test_noisy_film_com_velocity_within_1_percent(trial):
+    assert trial.com_velocity_rms(trial.noisy) < 0.01 * np.hypot(*trial.v_takeoff)  # measured 0.4-0.8 %
+
+
+def test_noisy_film_take_off_velocity_within_1_percent(trial):
+    run = trial.run
+    v_sim = np.array([run.metrics["takeoff_velocity_x_m_s"], run.metrics["takeoff_velocity_y_m_s"]])
+    speed = np.hypot(*trial.v_takeoff)
+    for res in trial.noisy:
+        m = res.metrics
+        assert abs(m["takeoff_time_s"] - trial.takeoff_s) <= 0.004  # two frames
+        got = np.array([m["takeoff_velocity_x_m_s"], m["takeoff_velocity_y_m_s"]])
+        assert np.hypot(*(got - v_sim)) < 0.01 * speed, got
+        assert np.hypot(*(got - trial.v_takeoff)) < 0.015 * speed, got  # one frame of gravity more
+
+
+# ------------------------------------------------------------------------------------------------
+# Conventions: a flight under known sinusoidal torques, noise-free
 
 TORQUES = {"hip": (60, 1.5, 0.0), "knee": (40, 2.0, 1.0), "ankle": (20, 2.5, 2.0),
            "shoulder": (15, 1.7, 0.5), "elbow": (8, 2.2, 1.0)}  # N m, Hz, rad
 
 
-def test_analysis_returns_the_simulated_torques():
+def test_analysis_returns_the_simulated_torques_in_flight():
+    """The contract's sign convention and joint names, and the simulator's CoM velocity.
+
+    No joint limits here: the 20 N m on the 1.3 kg feet spins them 2.5 turns (up to 6700 °/s), the
+    knee 400°: motion far above any noise cut-off (at 25 Hz, noise-free, the moments miss by
+    16-28 % whatever the joint damping), so this is a check of conventions at 100 Hz only.
+    """
     body = build_body("hominoid6", mass_kg=70, height_m=1.8, sex="male")
     angles = standing_angles(body)
     for name, deg in {"thigh": 20, "shank": -20, "upper_arm": 60, "forearm": 80}.items():
         angles[body.index(name)] += np.radians(deg)
-    state = simulation.initial_state(body, angles, com_velocity=(6.0, 3.0), com_position=(0.0, 1.2))
+    state = initial_state(body, angles, com_velocity=(6.0, 3.0), com_position=(0.0, 1.2))
     t = np.linspace(0, 0.8, 401)
-    drive = simulation.TorqueDrive(t, {j: a * np.sin(2 * np.pi * f * t + p) for j, (a, f, p) in TORQUES.items()})
-    run = simulation.simulate(body, state, drive, duration_s=0.8, output_hz=500.0, ground=None, joint_limits=None)
-    points: dict[str, list] = {}
-    for i, s in enumerate(body.segments):
-        c, th = run.positions[:, i], run.angles[:, i]
-        for name, p in s.points.items():
-            d = np.asarray(p) - np.asarray(s.com_local)
-            points.setdefault(name, []).append(
-                c + np.stack([np.cos(th) * d[0] - np.sin(th) * d[1], np.sin(th) * d[0] + np.cos(th) * d[1]], 1))
-    markers = {k: np.mean(v, axis=0) for k, v in points.items()}
+    drive = TorqueDrive(t, {j: a * np.sin(2 * np.pi * f * t + p) for j, (a, f, p) in TORQUES.items()})
+    run = simulate(body, state, drive, duration_s=0.8, output_hz=500.0, ground=None, joint_limits=None)
+    markers = camera_markers(body, run)
     res = analyse_markers(MarkerSet.from_arrays(run.t, markers), Athlete(70.0, 1.8, "male"),
                           {"model": "hominoid6", "filter": {"cutoff_hz": 100.0}})
     assert [p.name for p in res.phases] == ["flight"]
