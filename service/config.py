@@ -51,7 +51,9 @@ class Settings(BaseSettings):
     job_backoff_max_s: float = Field(600.0, ge=0, description="Longest wait between two attempts.")
     job_timeout_s: float = Field(3600.0, gt=0, description="Hard limit on one attempt; past it the job process is killed.")
     job_cancel_grace_s: float = Field(10.0, ge=0, description="Time a cancelled job gets to reach its next progress point.")
-    worker_poll_s: float = Field(1.0, gt=0, description="How often an idle worker looks for work (PostgreSQL also wakes it by NOTIFY).")
+    worker_poll_s: float = Field(
+        1.0, gt=0, description="Longest an idle worker waits between two looks for work (a new job wakes it at once: "
+        "NOTIFY on PostgreSQL, a commit seen on SQLite); due retries are found by this poll.")
     worker_shutdown_grace_s: float = Field(10.0, ge=0, description="On SIGTERM a worker lets its job run this long, then hands it back.")
     worker_concurrency: int = Field(1, ge=1, description="Jobs one `jumplab worker` runs at once (one process each).")
     worker_jobs_per_process: int = Field(

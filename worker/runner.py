@@ -14,6 +14,11 @@ starve it, and a hard timeout is a process kill. The child is started with ``spa
 database connection crosses a process start) and reused for the next job; it dies with its
 supervisor (PR_SET_PDEATHSIG). Should the supervisor itself die, the lease expires and
 another worker takes the job over. ``drain(settings)`` runs jobs in the calling process, for tests.
+
+An idle worker waits for new work without polling the queue: on PostgreSQL it LISTENs for the
+NOTIFY that ``enqueue`` sends; on SQLite it watches ``PRAGMA data_version``, which changes whenever
+any connection (the API's, another worker's) commits, and claims after each change. Both wait at
+most ``worker_poll_s`` between claims, for retries whose backoff has run out.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import logging
 import multiprocessing as mp
 import os
 import signal
+import sqlite3
 import sys
 import threading
 import time
@@ -43,6 +49,10 @@ log = logging.getLogger("jumplab.worker")
 SPAWN = mp.get_context("spawn")
 STAGE_BYTES = 200
 PR_SET_PDEATHSIG = 1
+#: How often an idle SQLite worker reads ``PRAGMA data_version`` (a few microseconds, no lock).
+SQLITE_WATCH_S = 0.02
+#: Longest an idle PostgreSQL worker waits on LISTEN before it looks whether it was asked to stop.
+STOP_CHECK_S = 0.5
 
 
 @dataclass(frozen=True)
@@ -228,6 +238,34 @@ class _Executor:
 # --- the supervisor -------------------------------------------------------------------------
 
 
+class _SqliteCommits:
+    """Notices commits to an SQLite database by any connection of any process: ``PRAGMA
+    data_version`` changes (a read of the WAL index in shared memory; it takes no lock)."""
+
+    def __init__(self, path: str):
+        self.conn = sqlite3.connect(path, isolation_level=None, check_same_thread=False)
+        self.seen = self.version()
+
+    def version(self) -> int:
+        return self.conn.execute("PRAGMA data_version").fetchone()[0]
+
+    def mark(self) -> None:
+        """Remember the database as it is now (call it before a claim)."""
+        self.seen = self.version()
+
+    def wait(self, timeout_s: float, stop: threading.Event) -> None:
+        """Return once something was committed since :meth:`mark`, after ``timeout_s``, or on ``stop``."""
+        deadline = time.monotonic() + timeout_s
+        while self.version() == self.seen:
+            left = deadline - time.monotonic()
+            if left <= 0 or stop.wait(min(SQLITE_WATCH_S, left)):
+                return
+
+    def close(self) -> None:
+        self.conn.close()
+
+
+
 class Worker:
     """Claims jobs one at a time and supervises their executor process (see module docstring)."""
 
@@ -238,7 +276,8 @@ class Worker:
         self.stop_now = threading.Event()
         self.executor: _Executor | None = None
         self.jobs_done = 0
-        self._listener = None
+        self._listener = None  # PostgreSQL: the LISTEN connection
+        self._commits: _SqliteCommits | None = None
 
     def request_stop(self, *_args) -> None:
         """First call: finish or hand back the current job, then stop. Second call: stop at once."""
@@ -253,9 +292,11 @@ class Worker:
             try:
                 self._listen()
             except Exception:
-                log.warning("cannot LISTEN for new jobs; polling every %s s", self.settings.worker_poll_s, exc_info=True)
+                log.warning("cannot watch for new jobs; polling every %s s", self.settings.worker_poll_s, exc_info=True)
             while not self.stop_requested.is_set() and (max_jobs is None or self.jobs_done < max_jobs):
                 try:
+                    if self._commits is not None:
+                        self._commits.mark()  # a commit from now on ends the wait below
                     claim = claim_next(self.engine, self.settings)
                 except Exception:
                     log.exception("could not claim a job; retrying")
@@ -276,12 +317,19 @@ class Worker:
                 self.executor.kill()
             if self._listener is not None:
                 self._listener.close()
+            if self._commits is not None:
+                self._commits.close()
             self.engine.dispose()
         return self.jobs_done
 
     def _listen(self) -> None:
-        """On PostgreSQL: open the connection that LISTENs for new jobs (before the first claim,
-        so that no NOTIFY falls between a claim that found nothing and the wait)."""
+        """Open what tells of new jobs, before the first claim so that none falls between a claim
+        that found nothing and the wait: on PostgreSQL the connection that LISTENs, on SQLite the
+        one that reads ``data_version``."""
+        if self.engine.dialect.name == "sqlite":
+            if self._commits is None and self.engine.url.database not in (None, "", ":memory:"):
+                self._commits = _SqliteCommits(self.engine.url.database)
+            return
         if self.engine.dialect.name != "postgresql" or self._listener is not None:
             return
         import psycopg
@@ -291,15 +339,27 @@ class Worker:
         self._listener.execute(f"LISTEN {queue.NOTIFY_CHANNEL}")
 
     def _wait_for_work(self) -> None:
-        """Sleep until the poll interval passes, a NOTIFY arrives (PostgreSQL) or stop is asked."""
+        """Sleep until the poll interval passes, a NOTIFY arrives (PostgreSQL), something is
+        committed (SQLite) or stop is asked."""
         timeout = self.settings.worker_poll_s
+        if self._commits is not None:
+            try:
+                self._commits.wait(timeout, self.stop_requested)
+            except sqlite3.Error:
+                log.warning("cannot read the SQLite data_version; polling instead", exc_info=True)
+                self._commits.close()
+                self._commits = None
+            return
         if self.engine.dialect.name != "postgresql":
             self.stop_requested.wait(timeout)
             return
         try:
             self._listen()
-            for _ in self._listener.notifies(timeout=timeout, stop_after=1):
-                pass
+            deadline = time.monotonic() + timeout
+            while not self.stop_requested.is_set() and (left := deadline - time.monotonic()) > 0:
+                # in slices: a signal does not interrupt the wait, and stop must not wait a whole poll
+                if list(self._listener.notifies(timeout=min(left, STOP_CHECK_S), stop_after=1)):
+                    return
         except Exception:
             log.warning("LISTEN connection failed; polling instead", exc_info=True)
             if self._listener is not None:

@@ -7,7 +7,6 @@ import signal
 import time
 from pathlib import Path
 
-import pytest
 from sqlalchemy import func, select
 
 from service.models import Analysis, Job
@@ -131,14 +130,14 @@ def test_200_jobs_over_4_workers_run_exactly_once(settings, add_job, reads, work
     assert len({j.result["pid"] for j in jobs}) >= 200 // 40  # job processes are replaced after 40 jobs
 
 
-def test_postgresql_workers_wake_on_notify(settings, add_job, job_row, workers, database_url, tmp_path):
-    """With a 60 s poll, a new job is still taken at once: NOTIFY woke the idle worker."""
-    if not database_url.startswith("postgresql"):
-        pytest.skip("SQLite has no NOTIFY; its workers poll")
+def test_idle_workers_wake_on_a_new_job(settings, add_job, job_row, workers, database_url, tmp_path):
+    """With a 60 s poll, a new job is still taken at once: NOTIFY (PostgreSQL) or the commit seen in
+    SQLite's data_version woke the idle workers, again and again."""
     slow_poll = make_settings(database_url, tmp_path / "slow", job_handler_plugins=PLUGINS, worker_poll_s=60.0)
-    warm = add_job("noop")
-    workers(1, slow_poll)
-    wait_for(lambda: job_row(warm).status == "succeeded", timeout=30, what="the first job")
-    time.sleep(0.5)  # the worker found the queue empty and is waiting
-    job_id = add_job("noop")
-    wait_for(lambda: job_row(job_id).status == "succeeded", timeout=20, what="the NOTIFY wake-up")
+    warm = [add_job("noop") for _ in range(2)]
+    workers(2, slow_poll)
+    wait_for(lambda: all(job_row(j).status == "succeeded" for j in warm), timeout=30, what="the first jobs")
+    for _ in range(3):
+        time.sleep(0.5)  # the workers found the queue empty and are waiting
+        job_id = add_job("noop")
+        wait_for(lambda: job_row(job_id).status == "succeeded", timeout=20, what="the wake-up")
