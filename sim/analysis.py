@@ -40,6 +40,8 @@ MIN_FRAMES = max(min_run_samples(DEFAULT_ORDER), 20)
 #: about 0.1 m/s per ms: on speed alone the take-off of simulated jumps was found 7-12 ms late (the
 #: CoM then 0.07-0.12 m/s slower), with this within a frame (tests/analysis/test_simulator_round_trip.py).
 FOOT_CONTACT_VERTICAL_SPEED_M_S = 0.5
+#: Height scale (m) over which a foot's ground load moves from its lowest point to its others.
+LOW_POINT_SCALE_M = 0.005
 
 
 class AnalysisInputError(ValueError):
@@ -595,7 +597,14 @@ def _foot_contact(points: Mapping[str, np.ndarray], velocities: Mapping[str, np.
 
 def _leftover_on_feet(body: Body, kin: Kinematics, measured: list[ExternalLoad],
                       contact: Mapping[str, np.ndarray], points: Mapping[str, Mapping[str, np.ndarray]]) -> list[ExternalLoad]:
-    """The whole-body leftover load, shared equally by the feet in contact, at each foot's lowest point."""
+    """The whole-body leftover load, shared equally by the feet in contact, near each foot's lowest point.
+
+    Each foot's share acts at the mean of its points weighted by ``exp(-(y - y_lowest) / s)``,
+    ``s`` = :data:`LOW_POINT_SCALE_M`: the lowest point, or between heel and toe while both are
+    down.  With one foot down the point does not matter (the free moment makes up for it); with
+    two it sets how the moment is shared, and a point that jumps from toe to heel as their
+    heights cross (in the noise, at heel-off) would throw a frame's moment from one leg to the other.
+    """
     n = kin.angle.shape[0]
     F, H = ground_reaction_leftover(body, kin.com, kin.com_acc, kin.alpha, np.zeros((n, 2)), measured)
     k = sum(c.astype(float) for c in contact.values())
@@ -604,9 +613,13 @@ def _leftover_on_feet(body: Body, kin: Kinematics, measured: list[ExternalLoad],
     lows = {}
     for f, pts in points.items():
         stack = np.stack(list(pts.values()), axis=1)  # (n, P, 2)
-        ylow = np.where(np.isfinite(stack[..., 1]), stack[..., 1], np.inf)
-        idx = np.argmin(ylow, axis=1)
-        lows[f] = stack[np.arange(n), idx]
+        y = np.where(np.isfinite(stack).all(axis=-1), stack[..., 1], np.inf)
+        with np.errstate(invalid="ignore"):
+            weight = np.exp(-(y - y.min(axis=1, keepdims=True)) / LOW_POINT_SCALE_M)  # NaN: no point seen
+        weight = np.nan_to_num(weight)
+        total = weight.sum(axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            lows[f] = np.einsum("np,npk->nk", weight, np.nan_to_num(stack)) / total
     moment_total = H - sum(cross2(lows[f], F * (share * contact[f])[:, None]) for f in contact)
     for f in contact:
         w = share * contact[f]
