@@ -11,7 +11,11 @@ optional lens undistortion (OpenCV's camera model: ``camera_matrix`` and ``dist_
   not square to the plane (world coordinates as given, y up).
 
 Options: ``origin_px`` (where world (0, 0) lies, for the first two), ``horizontal_px`` (two pixels
-on a level line: the world is turned so that it is horizontal). Image y grows downwards, world y up.
+on a level line: the world is turned so that it is horizontal), ``forward`` (which way the jump
+goes in the image, for the first two: ``"right"``, the default, ``"left"`` for a jump filmed right
+to left, or ``"auto"``: the way the hip moves, see ``jump_direction``). World x is forward, the
+direction of the jump, so for ``"left"`` it grows to the image's left, and a bare scale's default
+origin is the bottom-right corner instead of the bottom-left. Image y grows downwards, world y up.
 Pure geometry: no web or database; the worker and the markers API both use it.
 """
 from __future__ import annotations
@@ -102,13 +106,56 @@ def _levelled(h: np.ndarray, horizontal_px: np.ndarray, undistort) -> np.ndarray
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ h
 
 
-def calibration_from_spec(spec: dict, image_height: int) -> Calibration:
+FORWARD = ("right", "left", "auto")
+
+
+def jump_direction(xy_px: np.ndarray, names: list[str]) -> str:
+    """``"right"`` or ``"left"``: which way the athlete moves in the image, from the mean frame-to-frame
+    horizontal motion of the hip marker (``hip``, else ``hip_far``, else all markers together).
+
+    ``xy_px`` is (frames, markers, 2) px with NaN where a marker was not seen; a clip with no motion
+    to measure counts as ``"right"``.
+    """
+    xy = np.asarray(xy_px, float)
+    hips = [names.index(n) for n in ("hip", "hip_far") if n in names]
+    x = xy[:, hips[:1], 0] if hips else xy[..., 0]
+    steps = np.diff(x, axis=0)
+    steps = steps[np.isfinite(steps)]
+    return "left" if steps.size and float(steps.mean()) < 0 else "right"
+
+
+def forward_of(spec: dict) -> str:
+    """The ``forward`` option of a calibration object (CalibrationError when it is not one of FORWARD)."""
+    forward = dict(spec).get("forward") or "right"
+    if forward not in FORWARD:
+        raise CalibrationError(f"forward must be one of {', '.join(FORWARD)} (the way the jump goes in the image), "
+                               f"not {forward!r}", "calibration.forward")
+    return forward
+
+
+def calibration_for_motion(spec: dict, image_height: int, image_width: int | None,
+                           xy_px: np.ndarray, names: list[str]) -> tuple[Calibration, str]:
+    """``calibration_from_spec`` with ``forward: "auto"`` settled from the markers' own motion
+    (``jump_direction`` of ``xy_px``); returns the calibration and the direction it used."""
+    forward = forward_of(spec)
+    if forward == "auto":
+        forward = jump_direction(xy_px, names)
+    return calibration_from_spec(spec, image_height, image_width=image_width, forward=forward), forward
+
+
+def calibration_from_spec(spec: dict, image_height: int, *, image_width: int | None = None,
+                          forward: str | None = None) -> Calibration:
     """The Calibration described by a request's ``calibration`` object (see the module docstring).
 
-    ``image_height`` (px) places the default origin of a bare scale at the bottom-left corner.
+    ``image_height`` and ``image_width`` (px) place the default origin of a bare scale at the
+    bottom corner behind the jump (bottom-left, or bottom-right for a jump going left). ``forward``
+    overrides the object's own (``calibration_for_motion`` passes the direction it measured); an
+    ``"auto"`` left unsettled counts as ``"right"``, which is what a check of the object needs.
     Raises CalibrationError naming the member that is missing, degenerate or out of range.
     """
     spec = {k: v for k, v in dict(spec).items() if v is not None}
+    forward = forward_of({"forward": forward} if forward is not None else spec)
+    leftwards = forward == "left"
     camera = dist = None
     if "camera_matrix" in spec or "dist_coeffs" in spec:
         camera = np.asarray(spec.get("camera_matrix"), float)
@@ -139,9 +186,16 @@ def calibration_from_spec(spec: dict, image_height: int) -> Calibration:
         scale = spec["scale_m_per_px"]
         if not isinstance(scale, (int, float)) or not np.isfinite(scale) or scale <= 0:
             raise CalibrationError("scale_m_per_px must be a positive number", "calibration.scale_m_per_px")
-        h = _similarity(float(scale), np.array([0.0, float(image_height)]) if origin is None
-                        else lens.undistort(origin))
+        if origin is None and leftwards and not image_width:
+            raise CalibrationError("a bare scale for a jump going left needs origin_px (where world x = 0 lies) "
+                                   "when the image width is not known", "calibration.origin_px")
+        corner = np.array([float(image_width or 0) if leftwards else 0.0, float(image_height)])
+        h = _similarity(float(scale), corner if origin is None else lens.undistort(origin))
     else:
+        if spec.get("forward", "right") != "right":
+            raise CalibrationError("forward applies to points_px and scale_m_per_px: with plane_points_m the world "
+                                   "axes are the ones the points are given in (give them with x forward)",
+                                   "calibration.forward")
         if "plane_points_m" not in spec:
             raise CalibrationError("plane_points_px needs plane_points_m: the same four points in metres",
                                    "calibration.plane_points_m")
@@ -160,6 +214,8 @@ def calibration_from_spec(spec: dict, image_height: int) -> Calibration:
         if h is None or not np.all(np.isfinite(h)):
             raise CalibrationError("no homography maps plane_points_px onto plane_points_m",
                                    "calibration.plane_points_px")
+    if leftwards and kinds[0] != "plane_points_px":
+        h = np.diag([-1.0, 1.0, 1.0]) @ h          # world x grows to the image's left
     if "horizontal_px" in spec:
         level = _points(spec["horizontal_px"], 2, "horizontal_px")
         if np.linalg.norm(level[1] - level[0]) < 1.0:

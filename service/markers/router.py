@@ -18,7 +18,7 @@ from service.errors import ApiError
 from service.jobs.service import enqueue, job_to_dict
 from service.jumps.service import get_jump
 from service.markers import formats
-from service.markers.calibration import CalibrationError, calibration_from_spec
+from service.markers.calibration import CalibrationError, calibration_for_motion, calibration_from_spec
 from service.markers.formats import MarkerData, MarkerFormatError
 from service.markers.schemas import CalibrationIn, ExtractionRequest
 from service.markers.seeds import SEED_RADIUS_PX, markers_missing
@@ -73,7 +73,7 @@ def post_extraction(jump_id: int, body: ExtractionRequest, club: CurrentClub, se
                                  f"{clip.width}x{clip.height} image.", f"seed_positions_px.{name}")
     if body.calibration is not None:
         try:
-            calibration_from_spec(body.calibration.spec(), clip.height)
+            calibration_from_spec(body.calibration.spec(), clip.height, image_width=clip.width)
         except CalibrationError as exc:
             raise _unprocessable("invalid_calibration", exc.message, exc.field) from None
     frame = _read_frame(request.app.state.storage, clip.storage_key, body.seed_frame)
@@ -145,17 +145,22 @@ def _store_upload(request: Request, credentials, jump_id: int, content: bytes, f
         club = club_for_credentials(session, credentials)
         jump = get_jump(session, club_id=club.id, jump_id=jump_id)
         clip = jump.clip
-        calibration = None
+        spec = calibration = forward = None
         if calibration_json:
             try:
                 spec = CalibrationIn.model_validate(json.loads(calibration_json)).spec()
-                calibration = calibration_from_spec(spec, clip.height if clip else 0)
-            except (json.JSONDecodeError, ValidationError, CalibrationError) as exc:
+            except (json.JSONDecodeError, ValidationError) as exc:
                 raise _unprocessable("invalid_calibration", f"calibration: {exc}".splitlines()[0], "calibration") from None
         try:
             data: MarkerData = formats.read_upload(content, fmt, capture_fps or (clip.capture_fps if clip else None))
         except MarkerFormatError as exc:
             raise _unprocessable("invalid_marker_table", str(exc), "body") from None
+        if spec is not None:
+            try:    # forward "auto" is settled from the uploaded pixels' own motion
+                calibration, forward = calibration_for_motion(spec, clip.height if clip else 0, clip.width if clip else None,
+                                                              np.stack([data.x_px, data.y_px], axis=-1), data.names)
+            except CalibrationError as exc:
+                raise _unprocessable("invalid_calibration", f"calibration: {exc.message}", exc.field) from None
         if capture_fps:
             data.capture_fps = capture_fps
         need = np.isfinite(data.x_px) & ~np.isfinite(data.x_m)
@@ -175,7 +180,7 @@ def _store_upload(request: Request, credentials, jump_id: int, content: bytes, f
         data_key = f"{prefix}/markers.json"
         storage.put_bytes(data_key, marker_json_bytes(data))
         ms = record_marker_set(session, club_id=club.id, jump_id=jump.id, source="upload", data=data, data_key=data_key,
-                               params={"format": fmt, "calibrated_here": calibration is not None})
+                               params={"format": fmt, "calibrated_here": calibration is not None, "forward": forward})
         return marker_set_to_dict(ms, data.names)
 
 

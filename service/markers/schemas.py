@@ -1,7 +1,7 @@
 """Request bodies of the markers API (validated before any work: a bad one answers 422)."""
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -44,6 +44,9 @@ class CalibrationIn(BaseModel):
                                                       "or the bottom-left corner for a bare scale.")
     horizontal_px: list[Point] | None = Field(None, description="Two pixels on a level line: the world is turned "
                                                                 "so that the line is horizontal.")
+    forward: Literal["right", "left", "auto"] | None = Field(
+        None, description="Which way the jump goes in the image (world x is forward): right (default), left "
+                          "(filmed right to left), or auto (the way the hip moves). For points_px and scale_m_per_px.")
     camera_matrix: list[list[float]] | None = Field(None, description="OpenCV 3x3 camera matrix (lens model).")
     dist_coeffs: list[float] | None = Field(None, description="OpenCV distortion coefficients k1, k2, p1, p2[, k3].")
 
@@ -53,7 +56,7 @@ class CalibrationIn(BaseModel):
     @model_validator(mode="after")
     def _usable(self):
         try:
-            calibration_from_spec(self.spec(), image_height=1)
+            calibration_from_spec(self.spec(), image_height=1, image_width=1)
         except CalibrationError as exc:
             raise ValueError(f"{exc.field}: {exc.message}") from None
         return self

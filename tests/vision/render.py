@@ -211,9 +211,12 @@ def render_frames(n_frames: int, *, noise_sigma: float = 2.0, exposure_frames: f
 
 
 def render_clip(path: Path | str, n_frames: int = 120, fourcc: str = "FFV1", container_fps: float = 500.0,
-                names: list[str] | None = None, size: tuple[int, int] = (WIDTH, HEIGHT), **options) -> RenderedClip:
+                names: list[str] | None = None, size: tuple[int, int] = (WIDTH, HEIGHT), mirror: bool = False,
+                **options) -> RenderedClip:
     """Render the jumper clip to ``path`` with codec ``fourcc``; return it with its true centres.
 
+    ``mirror`` flips every frame left to right: the jump is filmed from the other side, going
+    right to left (a true centre x becomes ``width - 1 - x``, pixel centres at integers).
     ``options`` go to ``render_frames`` (noise, exposure, seed).
     """
     names = list(names or MARKER_COLOURS)
@@ -223,6 +226,8 @@ def render_clip(path: Path | str, n_frames: int = 120, fourcc: str = "FFV1", con
     truth = np.zeros((n_frames, len(names), 2))
     visible = np.zeros((n_frames, len(names)))
     for f, (frame, centres, seen) in enumerate(render_frames(n_frames, names=names, size=size, **options)):
+        if mirror:
+            frame, centres = cv2.flip(frame, 1), np.stack([size[0] - 1 - centres[:, 0], centres[:, 1]], axis=1)
         writer.write(frame)
         truth[f], visible[f] = centres, seen
     writer.release()

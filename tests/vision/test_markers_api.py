@@ -50,7 +50,7 @@ def test_extraction_job_and_markers_in_every_format(client, club, uploaded, drai
     job = client.get(f"/api/v1/jobs/{job['id']}", headers=headers).json()
     assert job["status"] == "succeeded", job
     assert job["progress"] == 1.0 and job["result"]["frames"] == clip.frames
-    assert job["result"]["overlay_codec"]["fourcc"] == "VP80"
+    assert job["result"]["overlay_codec"]["fourcc"] == "VP80" and job["result"]["forward"] == "right"
 
     doc = client.get(f"/api/v1/jumps/{jump_id}/markers", headers=headers).json()
     assert doc["capture_fps"] == 500 and doc["frames"] == clip.frames
@@ -160,3 +160,18 @@ def test_another_club_sees_404_on_every_markers_endpoint(client, club, other_clu
         assert response.json()["error"]["code"] == "not_found" or "jump" in response.json()["error"]["message"].lower()
     # The owner still sees its markers, unchanged.
     assert list(client.get(f"/api/v1/jumps/{jump_id}/markers", headers=headers).json()["markers"]) == ["hip"]
+
+
+def test_upload_of_a_jump_going_left_is_calibrated_with_x_forward(client, club, jump):
+    """Pixel rows of a hip moving right to left, calibrated with forward "auto": x_m grows (forward)."""
+    _, headers = club
+    jump_id = jump["id"]
+    table = "frame,t,marker,x_px,y_px\n0,0.0,hip,600,500\n1,0.002,hip,596,499\n2,0.004,hip,592,498\n"
+    put = lambda calibration: client.put(f"/api/v1/jumps/{jump_id}/markers", params={"calibration": calibration},  # noqa: E731
+                                         content=table.encode(), headers={**headers, "Content-Type": "text/csv"})
+    stored = put('{"points_px": [[600, 500], [350, 500]], "distance_m": 1.0, "forward": "auto"}')
+    assert stored.status_code == 201, stored.text
+    hip = client.get(f"/api/v1/jumps/{jump_id}/markers", headers=headers).json()["markers"]["hip"]
+    assert hip["x_m"] == pytest.approx([0.0, 0.016, 0.032]) and hip["y_m"] == pytest.approx([0.0, 0.004, 0.008])
+    refused = put('{"scale_m_per_px": 0.004, "forward": "sideways"}')
+    assert refused.status_code == 422 and refused.json()["error"]["code"] == "invalid_calibration"

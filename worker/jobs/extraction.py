@@ -15,7 +15,7 @@ os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
 
 import numpy as np  # noqa: E402
 
-from service.markers.calibration import calibration_from_spec  # noqa: E402
+from service.markers.calibration import calibration_for_motion, calibration_from_spec  # noqa: E402
 from service.markers.formats import MarkerData  # noqa: E402
 from service.markers.schemas import ExtractionRequest  # noqa: E402
 from service.markers.service import apply_calibration, marker_json_bytes, marker_set_prefix, record_marker_set  # noqa: E402
@@ -60,10 +60,11 @@ def run(ctx: JobContext) -> dict:
         clip = session.get(Clip, clip_id)
         if clip is None or clip.club_id != ctx.club_id or clip.jump_id != jump_id:
             raise JobError("clip_gone", "The clip was replaced or deleted before the extraction ran: start it again.")
-        key, capture_fps, height = clip.storage_key, clip.capture_fps, clip.height
+        key, capture_fps, height, width = clip.storage_key, clip.capture_fps, clip.height, clip.width
     try:
         specs = [MarkerSpec(m.name, HsvRange.checked(m.hsv_low, m.hsv_high, f"markers.{m.name}")) for m in request.markers]
-        calibration = calibration_from_spec(request.calibration.spec(), height) if request.calibration else None
+        if request.calibration:       # checked now; settled (forward "auto") once the markers are tracked
+            calibration_from_spec(request.calibration.spec(), height, image_width=width)
     except (ExtractionRequestError, ValueError) as exc:
         raise JobError("invalid_extraction_request", str(exc)) from None
     seeds = {k: tuple(v) for k, v in (request.seed_positions_px or {}).items()}
@@ -79,6 +80,10 @@ def run(ctx: JobContext) -> dict:
             raise JobError(exc.code, exc.message) from None
         except UnreadableClipError as exc:
             raise JobError("unreadable_clip", str(exc)) from None
+        calibration = forward = None
+        if request.calibration:
+            calibration, forward = calibration_for_motion(request.calibration.spec(), height, width, tracks.xy_px,
+                                                          tracks.names)
         data = marker_data(tracks, calibration)
         colours = [marker_bgr(m.hsv_low, m.hsv_high) for m in request.markers]
         codec = None
@@ -111,4 +116,4 @@ def run(ctx: JobContext) -> dict:
     ctx.on_commit(save)
     return {"jump_id": jump_id, "frames": tracks.frames, "markers": tracks.names, "found_fraction": found,
             "interpolated_samples": int(tracks.interpolated.sum()), "calibrated": metres,
-            "overlay_codec": codec, "warnings": tracks.warnings}
+            "forward": forward, "overlay_codec": codec, "warnings": tracks.warnings}
