@@ -20,6 +20,7 @@ from service.jumps.service import get_jump
 from service.markers import formats
 from service.markers.calibration import CalibrationError, calibration_for_motion, calibration_from_spec
 from service.markers.formats import MarkerData, MarkerFormatError
+from service.markers.plot import trajectory_plot_png
 from service.markers.schemas import CalibrationIn, ExtractionRequest
 from service.markers.seeds import SEED_RADIUS_PX, markers_missing
 from service.markers.service import (latest_marker_set, load_marker_data, marker_json_bytes,
@@ -177,9 +178,13 @@ def _store_upload(request: Request, credentials, jump_id: int, content: bytes, f
         if not data.has_metres():
             raise _unprocessable("invalid_marker_table", "The table holds no marker positions.", "body")
         prefix = marker_set_prefix(club.id, jump.id, new_upload_tag())
-        data_key = f"{prefix}/markers.json"
+        data_key, plot_key = f"{prefix}/markers.json", f"{prefix}/trajectories.png"
+        plot = trajectory_plot_png(data.names, data.t, np.stack([data.x_m, data.y_m], axis=-1), data.interpolated,
+                                   None, metres=True)
         storage.put_bytes(data_key, marker_json_bytes(data))
+        storage.put_bytes(plot_key, plot)
         ms = record_marker_set(session, club_id=club.id, jump_id=jump.id, source="upload", data=data, data_key=data_key,
+                               plot_key=plot_key,
                                params={"format": fmt, "calibrated_here": calibration is not None, "forward": forward})
         return marker_set_to_dict(ms, data.names)
 
@@ -239,5 +244,5 @@ def get_overlay(jump_id: int, club: CurrentClub, session: SessionDep, request: R
 def get_plot(jump_id: int, club: CurrentClub, session: SessionDep, request: Request):
     ms = latest_marker_set(session, get_jump(session, club_id=club.id, jump_id=jump_id))
     if ms.plot_key is None:
-        raise ApiError(404, "plot_not_found", "These markers have no trajectory plot (they were uploaded).")
+        raise ApiError(404, "plot_not_found", "These markers have no trajectory plot.")
     return Response(request.app.state.storage.get_bytes(ms.plot_key), media_type="image/png")

@@ -130,6 +130,11 @@ def test_upload_markers_csv_needs_a_calibration_for_pixels(client, club, jump):
     assert doc["capture_fps"] == pytest.approx(500) and doc["frames"] == 3
     assert doc["markers"]["hip"]["x_m"] == pytest.approx([0.0, 0.008, 0.016])
     assert doc["markers"]["hip"]["y_m"] == pytest.approx([0.0, 0.004, 0.008])
+    # Uploaded markers get their trajectory plot too.
+    assert stored.json()["plot"] is True and stored.json()["overlay"] is False
+    plot = client.get(f"/api/v1/jumps/{jump_id}/markers/plot.png", headers=headers)
+    assert plot.status_code == 200 and plot.headers["content-type"] == "image/png"
+    assert plot.content.startswith(b"\x89PNG\r\n\x1a\n") and len(plot.content) > 10_000
     # A TRC from elsewhere replaces them (the newest set is served).
     data = formats.MarkerData.empty(["knee"], np.arange(4) / 250.0, 250.0)
     data.x_m[:], data.y_m[:] = 1.0, 0.5

@@ -9,7 +9,8 @@ from tests.vision.conftest import specs_of
 from tests.vision.render import MARKER_COLOURS
 from worker.vision.errors import ExtractionRequestError
 from worker.vision.extract import extract_markers
-from worker.vision.overlay import marker_bgr, trajectory_plot_png, video_codec, write_overlay
+from service.markers.plot import trajectory_plot_png
+from worker.vision.overlay import marker_bgr, video_codec, write_overlay
 
 
 def _expect(code, clip, **kwargs):

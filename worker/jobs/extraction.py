@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 
 from service.markers.calibration import calibration_for_motion, calibration_from_spec  # noqa: E402
 from service.markers.formats import MarkerData  # noqa: E402
+from service.markers.plot import trajectory_plot_png  # noqa: E402
 from service.markers.schemas import ExtractionRequest  # noqa: E402
 from service.markers.service import apply_calibration, marker_json_bytes, marker_set_prefix, record_marker_set  # noqa: E402
 from service.models import Clip  # noqa: E402
@@ -25,7 +26,7 @@ from worker.errors import JobError  # noqa: E402
 from worker.vision.detect import HsvRange  # noqa: E402
 from worker.vision.errors import ExtractionRequestError, UnreadableClipError  # noqa: E402
 from worker.vision.extract import MarkerTracks, extract_markers  # noqa: E402
-from worker.vision.overlay import marker_bgr, trajectory_plot_png, write_overlay  # noqa: E402
+from worker.vision.overlay import marker_bgr, write_overlay  # noqa: E402
 from worker.vision.track import MarkerSpec  # noqa: E402
 
 MODEL_MARKERS = {"head", "shoulder", "elbow", "wrist", "hip", "knee", "ankle", "heel", "toe"}

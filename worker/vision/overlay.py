@@ -1,4 +1,5 @@
-"""Pictures of an extraction: the clip with its tracked markers drawn on, and a trajectory plot.
+"""The overlay video of an extraction: the clip with its tracked markers drawn on (the trajectory
+plot is ``service.markers.plot``, shared with uploaded marker sets).
 
 The overlay video shows each marker (a filled dot where measured, a ring where interpolated), its
 recent trail, and the stick figure joining the standard marker names, encoded with the first
@@ -8,7 +9,6 @@ Part 2 or MJPG (which browsers may not play; the result says which codec was use
 from __future__ import annotations
 
 import functools
-import io
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -134,39 +134,3 @@ def write_overlay(clip_path: str, out_stem: str | Path, names: list[str], xy: np
         if writer is not None:
             writer.release()
     return OverlayVideo(path, codec, written)
-
-
-def trajectory_plot_png(names: list[str], t: np.ndarray, xy: np.ndarray, interpolated: np.ndarray,
-                        colours: list[tuple[int, int, int]], metres: bool) -> bytes:
-    """PNG of the trajectories: the path of every marker (left) and its height over time (right).
-
-    ``xy`` is in metres (world, y up) when ``metres``, else in pixels (drawn with y down, as seen).
-    Interpolated stretches are drawn dashed.
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(12, 5), dpi=100, layout="constrained")
-    path_ax, height_ax = fig.subplots(1, 2, width_ratios=[1.3, 1])
-    unit = "m" if metres else "px"
-    for k, name in enumerate(names):
-        colour = tuple(c / 255 for c in colours[k][::-1])
-        measured = np.where(interpolated[:, k, None], np.nan, xy[:, k])
-        path_ax.plot(measured[:, 0], measured[:, 1], "-", color=colour, lw=1.2, label=name)
-        path_ax.plot(xy[:, k, 0], xy[:, k, 1], ":", color=colour, lw=1.0)
-        height_ax.plot(t, measured[:, 1], "-", color=colour, lw=1.2)
-        height_ax.plot(t, xy[:, k, 1], ":", color=colour, lw=1.0)
-    path_ax.set(xlabel=f"x ({unit})", ylabel=f"y ({unit})", title="Marker paths (dotted: interpolated)")
-    path_ax.set_aspect("equal", adjustable="datalim")
-    height_ax.set(xlabel="t (s)", ylabel=f"y ({unit})", title="Marker height over time")
-    if not metres:
-        path_ax.invert_yaxis()
-        height_ax.invert_yaxis()
-    path_ax.legend(fontsize=7, ncols=2, loc="best")
-    for ax in (path_ax, height_ax):
-        ax.grid(alpha=0.3)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    return buf.getvalue()
