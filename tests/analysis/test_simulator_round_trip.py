@@ -2,40 +2,38 @@
 
 A ``hominoid6`` and a ``segments12`` body (70 kg, 1.80 m) jump in the distinct-element simulator
 (:mod:`sim.simulation`) from a crouch: the joints track a smooth (quintic) extension to upright
-standing over 0.2 s plus a sin² torque burst (knee, hip, ankle, shoulder), so the toes leave a
-track-like floor (5·10⁵ N/m and 2000 N s/m per contact point) 0.11 s after the push starts, at
-6.1-6.3 body weights and 2.5 m/s.  The camera sees a joint marker midway between the two segments'
-joint end points (the springs hold them a fraction of a millimetre apart); the clip starts 0.1 s
-before the push, for the filter to start up, and ends in the air 20 ms before landing.  The known
-loads are the simulator's joint torques (muscle + tracking + range limits); with the corrected
-spring scheme the joint forces are central, so those are also the net moments about the marker.
+standing over 0.2 s, softly (4 Hz), while a sin² torque burst (knee, hip, ankle, shoulder) does the
+work, so the toes leave a track-like floor (5·10⁵ N/m and 2000 N s/m per contact point) 0.12-0.13 s
+after the push starts, at 5.8-5.9 body weights and 2.5-2.6 m/s.  The camera sees a joint marker
+midway between the two segments' joint end points (the springs hold them a fraction of a
+millimetre apart); the clip starts 0.1 s before the push, for the filter to start up, and ends in
+the air 20 ms before landing.  The known loads are the simulator's joint torques (muscle +
+tracking + range limits); with the corrected spring scheme the joint forces are central, so those
+are also the net moments about the marker.
 
-Measured (residual-analysis cut-off 17.7-18.3 Hz; RMS error over four noise draws, % of the
-joint's peak |moment| over push and flight; peaks 550 N m at the hip of hominoid6, 270 N m per hip
+Measured (residual-analysis cut-off 18.6-18.9 Hz; RMS error over four noise draws, % of the
+joint's peak |moment| over push and flight; peaks 500 N m at the hip of hominoid6, 240 N m per hip
 of segments12):
 
-* noise-free film (100 Hz cut-off): every joint within 1.4 % (the neck of segments12; the others
-  0.1-1.1 %) in the push and in the flight: the analysis' Newton-Euler and the simulator agree,
-  and the springs do not ring into the film (joint damping 0.1 of critical; raised to critical it
-  changes none of these figures).
-* with noise, in flight: 0.2-3.2 %, within the issue's 5 % (asserted), except the neck (below).
-* with noise, in the push (take-off contact): hominoid6 hip 4.4 %, knee 7.8 %, ankle 6.7 %,
-  shoulder and elbow 6.5 %; segments12 hip 9-10 %, knee 12-13 %, ankle 8.5-9 %, shoulder and
-  elbow 10-10.5 %.  **The issue's 5 % is not reached there**, for two physical reasons:
-  (1) without a force plate the ground reaction is what the whole body leaves over (Σ m a), so
-  the moments of the support leg carry the acceleration noise of every segment above it times its
-  lever arm (40 kg of trunk about a metre up; segments12 splits that load between two legs of half
-  the moment each, hence its larger fractions); (2) a realistic 0.11 s push raises the moments from
-  zero to their peak in 50 ms, with content above the 18 Hz that 0.5 mm of noise allows: even
-  noise-free, a 25 Hz cut-off costs the push 1-6 %.  Asserted there: 14 % (the reachable), and 7 %
-  for the noise-free film at 25 Hz.
-* the neck of segments12: the head's moments are small (peak 13 N m) and the noise of the head
-  marker on its lever leaves 1.0-1.4 N m: asserted as under 2 N m.
-* CoM velocity: 0.5-0.7 % RMS of the take-off speed (asserted 1 %).  Take-off velocity: against
-  the simulator's own take-off figure at the same 500 Hz (its first flight sample) 0.3-0.8 %
-  (asserted 1 %); against the exact instant the toes leave 0.5-1.2 % (asserted 1.5 %): film
-  finds take-off to a frame or two (0.8-2.9 ms late; asserted 4 ms), and gravity changes the
-  vertical velocity by 0.02 m/s (0.8 % of 2.4 m/s) per 2 ms frame.
+* noise-free film (100 Hz cut-off): every joint within 0.3 % in the push and in the flight: the
+  analysis' Newton-Euler and the simulator agree, and the springs do not ring into the film
+  (joint damping 0.1 of critical; raised to critical it changes none of these figures).
+  Noise-free at 25 Hz (the filter's distortion alone): 0.9-3.0 %.
+* with noise, in flight: 0.2-3.4 %, within the issue's 5 % (asserted), except the neck (below).
+* with noise, in the push (take-off contact): hip 4.4-5.1 %, knee 5.3-6.3 %, ankle 8.9-10.1 %,
+  shoulder and elbow 3.0-3.4 %.  **The issue's 5 % is not reached for the support leg**, for a
+  physical reason: without a force plate the ground reaction is what the whole body leaves over
+  (Σ m a), so the moments of the support leg carry the acceleration noise of every segment above
+  it times its lever arm — 0.5 mm of noise at the 19 Hz it allows leaves about 0.6 m/s² on the
+  trunk's CoM, 40 kg about a metre above the ankle: 20-35 N m, whatever the moment's size (the
+  ankle's peak is the smallest of the leg's, so its fraction is the largest).  Asserted there: 12 %
+  (the reachable), and 5 % for the noise-free film at 25 Hz.
+* the neck of segments12: the head's moments are small (peak 16 N m) and the head marker's noise
+  on its lever leaves 0.9-1.2 N m (5-7 %): asserted as under 1.5 N m.
+* CoM velocity: 0.4 % RMS of the take-off speed (asserted 1 %).  Take-off velocity: 0.2-0.6 %
+  against the exact instant the toes leave, and against the simulator's own take-off figure at
+  the same 500 Hz (its first flight sample), both asserted 1 %; the take-off is found 0.7-1.1 ms
+  late (asserted within 2 frames, 4 ms: gravity changes the vertical velocity by 0.8 % a frame).
 """
 from __future__ import annotations
 
@@ -76,7 +74,8 @@ def simulated_jump(model: str):
     s = np.clip((t - PUSH_START_S) / PUSH_S, 0.0, 1.0)
     extend = s ** 3 * (10 - 15 * s + 6 * s * s)
     phi0, phi1 = joint_angles(body, crouch), joint_angles(body, stand)
-    track = AngleTracking(t, {j: phi0[i] + (phi1[i] - phi0[i]) * extend for i, j in enumerate(body.joint_names)})
+    track = AngleTracking(t, {j: phi0[i] + (phi1[i] - phi0[i]) * extend for i, j in enumerate(body.joint_names)},
+                          natural_hz=4.0)  # soft: the burst does the work
     burst = np.sin(np.pi * s) ** 2
     legs = 0.5 if model == "segments12" else 1.0
     torques = {j: legs * v * burst for name, v in BURST_NM.items() for j in _sided(body, name)}
@@ -155,15 +154,15 @@ def test_noise_free_film_gives_back_the_simulated_moments(trial):
     res = trial.clean
     for j in trial.body.joint_names:
         for window in (trial.push, trial.flight):
-            assert trial.moment_rms([res], j, window) < 0.02 * trial.peak[j], j  # measured 0.1-1.4 %
+            assert trial.moment_rms([res], j, window) < 0.01 * trial.peak[j], j  # measured 0.0-0.3 %
     assert trial.com_velocity_rms([res]) < 0.001 * np.hypot(*trial.v_takeoff)
 
 
-def test_noise_free_film_at_a_noise_cut_off_costs_the_push_a_few_percent(trial):
-    """The filter alone, at 25 Hz: the push's moments miss by 1.1-6.0 % (reason 2 of the docstring)."""
+def test_noise_free_film_at_a_noise_cut_off_keeps_the_push_within_5_percent(trial):
+    """The filter alone, at 25 Hz: the push's moments miss by 0.9-3.0 %."""
     res = trial.analyse(trial.markers, cutoff_hz=25.0)
     for j in trial.body.joint_names:
-        assert trial.moment_rms([res], j, trial.push) < 0.07 * trial.peak[j], j
+        assert trial.moment_rms([res], j, trial.push) < 0.05 * trial.peak[j], j
 
 
 def test_noisy_film_cut_off_from_residual_analysis(trial):
@@ -177,27 +176,27 @@ def test_noisy_film_cut_off_from_residual_analysis(trial):
 def test_noisy_film_moments_in_flight_within_5_percent(trial):
     for j in trial.body.joint_names:
         err = trial.moment_rms(trial.noisy, j, trial.flight)
-        if j == "neck":  # a 13 N m joint: the head marker's noise on its lever (module docstring)
-            assert err < 2.0, err
+        if j == "neck":  # a 16 N m joint: the head marker's noise on its lever (module docstring)
+            assert err < 1.5, err
         else:
             assert err < 0.05 * trial.peak[j], (j, err / trial.peak[j])  # measured 0.2-3.4 %
 
 
 def test_noisy_film_moments_in_the_push_within_what_the_noise_allows(trial):
-    """Not the issue's 5 %: the support leg's moments carry the whole body's noise (docstring)."""
+    """Not the issue's 5 % for the support leg: it carries the whole body's noise (docstring)."""
     worst = 0.0
     for j in trial.body.joint_names:
         err = trial.moment_rms(trial.noisy, j, trial.push)
         if j == "neck":
-            assert err < 2.0, err
+            assert err < 1.5, err
             continue
         worst = max(worst, err / trial.peak[j])
-        assert err < 0.14 * trial.peak[j], (j, err / trial.peak[j])  # measured 4.4-12.9 %
+        assert err < 0.12 * trial.peak[j], (j, err / trial.peak[j])  # measured 3.0-10.1 %
     assert worst > 0.02  # the noise shows: a check that the noise reached the analysis
 
 
 def test_noisy_film_com_velocity_within_1_percent(trial):
-    assert trial.com_velocity_rms(trial.noisy) < 0.01 * np.hypot(*trial.v_takeoff)  # measured 0.4-0.8 %
+    assert trial.com_velocity_rms(trial.noisy) < 0.01 * np.hypot(*trial.v_takeoff)  # measured 0.4 %
 
 
 def test_noisy_film_take_off_velocity_within_1_percent(trial):
@@ -208,8 +207,8 @@ def test_noisy_film_take_off_velocity_within_1_percent(trial):
         m = res.metrics
         assert abs(m["takeoff_time_s"] - trial.takeoff_s) <= 0.004  # two frames
         got = np.array([m["takeoff_velocity_x_m_s"], m["takeoff_velocity_y_m_s"]])
+        assert np.hypot(*(got - trial.v_takeoff)) < 0.01 * speed, got  # measured 0.2-0.6 %
         assert np.hypot(*(got - v_sim)) < 0.01 * speed, got
-        assert np.hypot(*(got - trial.v_takeoff)) < 0.015 * speed, got  # one frame of gravity more
 
 
 # ------------------------------------------------------------------------------------------------
