@@ -127,3 +127,29 @@ def test_markers_merged_for_long_are_left_null_not_swapped(clip_dir):
         assert np.isfinite(got[-20:, 0]).all()
     err = np.linalg.norm(tracks.xy_px - clip.truth_px, axis=2)
     assert not (np.isfinite(err) & ~tracks.interpolated & (err > 2.0)).any()
+
+
+def test_two_markers_lost_together_stay_null_with_a_warning(clip_dir):
+    """The knees meet exactly (one blob), the jumper holds still there for 30 frames, so both knee
+    markers are lost together, then the scissor goes on and the knees part. Nothing tells which blob
+    is which knee any more: both stay null from there (never a guess), with a warning naming them,
+    while the markers of other colours are tracked throughout."""
+    from tests.vision.render import render_clip
+
+    def held_at_crossing(f: float) -> float:
+        return f if f <= 57 else (57.5 if f < 88 else f - 30.5)
+
+    clip = render_clip(clip_dir / "lost_together.mp4", 120, fourcc="mp4v", names=["head", "knee", "knee_far", "ankle"],
+                       scene_time=held_at_crossing)
+    ka, kb = clip.names.index("knee"), clip.names.index("knee_far")
+    sep = np.linalg.norm(clip.truth_px[:, ka] - clip.truth_px[:, kb], axis=1)
+    assert (sep[58:88] < 0.5).all() and sep[-1] > 30          # one blob for 30 frames, far apart at the end
+    tracks = extract_markers(str(clip.path), specs_of(clip), capture_fps=500.0, seeds=clip.seeds(0))
+    assert any("knee and knee_far were lost together" in w for w in tracks.warnings), tracks.warnings
+    for k in (ka, kb):
+        assert np.isfinite(tracks.xy_px[:50, k, 0]).all()                 # tracked on the way in
+        assert np.isnan(tracks.xy_px[88:, k, 0]).all()                    # null once they part: no guess
+    for name in ("head", "ankle"):
+        assert np.isfinite(tracks.xy_px[:, clip.names.index(name), 0]).all()
+    err = np.linalg.norm(tracks.xy_px - clip.truth_px, axis=2)
+    assert not (np.isfinite(err) & ~tracks.interpolated & (err > 2.0)).any()
