@@ -74,6 +74,18 @@ VARIATIONS: Mapping[str, Variation] = {v.name: v for v in (
 )}
 
 
+#: What-if variations of the 2-D models that the 3-D skater has no counterpart for, with what to
+#: use instead.  Its simulation starts at the take-off, so there is no take-off to vary.
+PLANAR_ONLY: Mapping[str, str] = {
+    "arm_stop_time_s": "the skater's arms follow their schedule (pull_in_time_s, pull_in_tightness, "
+                       "open_time_s); to hold them pulled in, set open_time_s to the flight's end",
+    "thrust_scale": "the 3-D skater starts in the air; vary takeoff_vertical_velocity_m_s instead",
+    "takeoff_posture_deg": "the 3-D skater starts in the air; vary free_leg_angle_deg or use hominoid6/segments12",
+    "takeoff_duration_scale": "the 3-D skater starts in the air; use hominoid6 or segments12",
+    "timing_shift_s": "the 3-D skater's arms are timed by pull_in_time_s and open_time_s",
+}
+
+
 def flight_time_s(rotations: float) -> float:
     """Typical flight time (s) of a jump of ``rotations`` revolutions: 0.45 + 0.06 N."""
     return 0.45 + 0.06 * rotations
@@ -120,6 +132,8 @@ def validate_variations(jump_type: str, rotations: float | None,
     out = defaults(jump_type, rotations)
     for name, value in (variations or {}).items():
         v = VARIATIONS.get(name)
+        if name in PLANAR_ONLY:
+            raise ValueError(f"variation {name!r} is not available for skater3d: {PLANAR_ONLY[name]}")
         if v is None:
             raise ValueError(f"unknown variation {name!r} for skater3d; the variations are "
                              f"{', '.join(VARIATIONS)}")

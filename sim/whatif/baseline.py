@@ -191,6 +191,7 @@ def reproduction(baseline: Baseline, run: SimulationResult) -> dict[str, Any]:
     rms = {}
     for k, j in enumerate(run.body.joint_names):
         d = np.interp(t, run.t, phi[:, k]) - ref["joint_angles"][sel, k]
+        d = (d + math.pi) % (2.0 * math.pi) - math.pi     # the same angle a turn apart is no error
         rms[j] = math.degrees(math.sqrt(float(np.mean(d ** 2))))
     worst = max(rms.values()) if rms else 0.0
     return {"interval_s": [float(t[0]), float(t[-1])], "com_max_error_m": float(err.max()),

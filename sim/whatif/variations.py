@@ -21,7 +21,8 @@ name                            meaning                                      neu
                                 stop moving relative to the trunk
 ==============================  ===========================================  =========  ==========
 
-``skater3d`` takes ``approach_speed_scale``, ``free_leg_angle_deg`` and its own
+``skater3d`` (its simulation starts in the air: no take-off, thrust or arm stop to vary; ``arm_stop_time_s``
+is refused with its arm schedule named instead) takes ``approach_speed_scale``, ``free_leg_angle_deg`` and its own
 ``takeoff_vertical_velocity_m_s`` (0.5 … 5 m/s), ``takeoff_angular_momentum_scale`` (×, 0.5 … 1.5),
 ``pull_in_time_s`` and ``open_time_s`` (0 … 2 s after take-off) and ``pull_in_tightness`` (0 arms
 out … 1 tightest); :mod:`sim.skater3d` checks them (its neutral values are the jump type's own).
@@ -101,6 +102,13 @@ BOUNDS: dict[str, Bound] = {b.name: b for b in (
 )}
 
 
+#: Why a 2-D variation has no skater3d counterpart, and what to use instead.
+SKATER3D_HINTS = {
+    "arm_stop_time_s": " (the 3-D skater's arms follow pull_in_time_s, pull_in_tightness and open_time_s; "
+                       "to hold them pulled in, set open_time_s to the flight's end)",
+}
+
+
 def allowed_range(name: str, duration_s: float) -> str:
     """The range of a variation in words: ``"0.5 to 1.5 ×"``."""
     b = BOUNDS[name]
@@ -146,7 +154,8 @@ def validate_variations(variations: Mapping[str, Any] | None, *, model: str, dur
         if b is None or model not in b.models:
             known = sorted(k for k, bb in BOUNDS.items() if model in bb.models)
             why = "unknown variation" if b is None else f"not available for model {model!r}"
-            raise VariationError(field, f"{why}; the variations of {model} are {', '.join(known)}")
+            hint = SKATER3D_HINTS.get(name, "") if model == "skater3d" else ""
+            raise VariationError(field, f"{why}{hint}; the variations of {model} are {', '.join(known)}")
         if value is None:
             continue
         if b.keyed is None:

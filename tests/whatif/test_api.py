@@ -205,6 +205,8 @@ def test_skater3d_requests_go_to_the_3d_skater(client, club, drain):
             "duration_s": 2.0, "output_rate_hz": 100.0}
     bad = post(client, headers, {**base, "variations": {"thrust_scale": {"knee": 1.1}}})
     assert bad.status_code == 422 and "thrust_scale" in bad.text
+    arm_stop = post(client, headers, {**base, "variations": {"arm_stop_time_s": 0.2}})
+    assert arm_stop.status_code == 422 and "arm_stop_time_s" in arm_stop.text and "open_time_s" in arm_stop.text
     assert post(client, headers, {**base, "variations": {"pull_in_tightness": 1.5}}).status_code == 422
     assert post(client, headers, {**base, "duration_s": 4.0}).status_code == 422
     assert post(client, headers, {**base, "template": "long_jump"}).status_code == 422

@@ -110,3 +110,18 @@ def test_merge_and_best_rows():
     assert best["flight_time_s"] == {"index": 1, "value": 0.7, "variations": {"a": 2}}  # first of ties
     assert best["jump_height_m"]["index"] == 1
     assert "revolutions" not in best
+
+
+def test_arm_stop_time_is_refused_for_the_3d_skater_with_what_to_use_instead():
+    """Both checkers of a skater3d request (this package's and the skater's own) refuse
+    arm_stop_time_s alike, naming the skater's arm schedule; the 2-D models take it."""
+    from sim import skater3d
+
+    with pytest.raises(VariationError, match="open_time_s") as e:
+        validate_variations({"arm_stop_time_s": 0.2}, model="skater3d", duration_s=1.0)
+    assert e.value.field == "variations.arm_stop_time_s"
+    with pytest.raises(ValueError, match="arm_stop_time_s.*not available for skater3d.*open_time_s"):
+        skater3d.validate_variations("toe_loop", 2, {"arm_stop_time_s": 0.2})
+    with pytest.raises(ValueError, match="takeoff_vertical_velocity_m_s"):
+        skater3d.validate_variations("toe_loop", 2, {"thrust_scale": {"knee": 1.1}})
+    assert check({"arm_stop_time_s": 0.2}, model="segments12") == {"arm_stop_time_s": 0.2}
