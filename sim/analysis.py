@@ -38,7 +38,8 @@ MIN_FRAMES = max(min_run_samples(DEFAULT_ORDER), 20)
 #: (m/s), besides moving slower than :data:`sim.phases.CONTACT_SPEED_LIMIT_M_S` on a track.  A
 #: pushing toe leaves the floor upwards at a few tenths of a metre per second and speeds up by
 #: about 0.1 m/s per ms: on speed alone the take-off of simulated jumps was found 7-12 ms late (the
-#: CoM then 0.07-0.12 m/s slower), with this within a frame (tests/analysis/test_simulator_round_trip.py).
+#: CoM then 0.07-0.12 m/s slower), with this 1-3 ms late (tests/analysis/test_simulator_round_trip.py).
+#: On ice (a gliding blade) this is the only speed limit.
 FOOT_CONTACT_VERTICAL_SPEED_M_S = 0.5
 #: Height scale (m) over which a foot's ground load moves from its lowest point to its others.
 LOW_POINT_SCALE_M = 0.005
