@@ -34,6 +34,10 @@ from .posture import point_paths
 #: Natural frequency (Hz) and damping ratio of the tracking of the filmed joint angles: stiff
 #: enough to hold the film's shape, soft enough that changed torques change the jump.
 TRACKING_HZ = 8.0
+#: The tracking of a filmed jump's baseline (Hz): a film's joint moments come from filtered
+#: kinematics, which blunt a take-off's impact (10-15 % low at its peak at a 25 Hz cut-off), so the
+#: tracking must hold the film's shape harder than for a template, whose moments are exact.
+FILM_TRACKING_HZ = 15.0
 TRACKING_DAMPING = 1.0
 #: Reproduction tolerances of the issue: CoM path (m) and joint angles (deg RMS).
 COM_TOLERANCE_M = 0.02
@@ -108,7 +112,7 @@ def _lowest_contact_point(body: Body, angles: np.ndarray, com: np.ndarray) -> fl
 
 
 def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | None = None,
-                  surface: str = "track", tracking_hz: float = TRACKING_HZ, source: str = "jump") -> Baseline:
+                  surface: str = "track", tracking_hz: float = FILM_TRACKING_HZ, source: str = "jump") -> Baseline:
     """The baseline that starts at ``t_start`` of an analysed jump and is driven by its moments.
 
     body: the athlete's body of the analysis's model.  surface: ``track`` (μ 0.8) or ``ice`` (μ 0.01).
@@ -163,7 +167,11 @@ def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | N
             and isinstance(metrics.get("takeoff_time_s"), (int, float)):
         ground_y = float(np.interp(metrics["takeoff_time_s"], t, com[:, 1]) - metrics["takeoff_com_height_m"])
     lowest = _lowest_contact_point(body, at(ang), at(com))
-    ground_y = min(ground_y, lowest)   # a film whose foot starts below the estimated floor lowers the floor
+    in_contact = takeoff is not None and float(takeoff["t_start"]) <= t_start < float(takeoff["t_end"])
+    # a film that starts in the contact has its foot on the floor: the floor is where the foot is
+    # (the estimate from the whole record sits lower by however far a foot sank into a soft surface);
+    # a foot that starts below the estimated floor lowers the floor
+    ground_y = lowest if in_contact else min(ground_y, lowest)
     ground = foot_ground(body, surface, ground_y)
     stance = stance_suffix(body, at(ang), at(com))
     free = None if "foot_far" not in body.segment_names else ("_far" if stance == "" else "")

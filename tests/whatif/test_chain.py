@@ -1,0 +1,97 @@
+"""The baseline of a filmed jump, through the whole chain with a known truth: a jump the simulator
+made → its marker paths with camera noise (0.5 mm RMS at 500 Hz) → the analysis
+(:func:`sim.analysis.analyse_markers`, residual-analysis filter) → the baseline
+(:func:`sim.whatif.baseline.from_analysis`) → its simulation, which must follow both the analysis
+and the simulator's own jump within twice the issue's tolerances (CoM 2 cm, joint angles 3° RMS)
+through take-off and flight.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from sim.analysis import Athlete, analyse_markers
+from sim.body import build_body
+from sim.simulation import joint_angles
+from sim.whatif.baseline import ANGLE_TOLERANCE_DEG, COM_TOLERANCE_M, from_analysis, reproduction, template_setup
+from sim.whatif.engine import simulate
+from sim.whatif.posture import result_points
+
+RATE, NOISE_M, RECORD_S = 500.0, 5e-4, 1.0
+ATHLETES = {"hominoid6": Athlete(62.0, 1.70, "female"), "segments12": Athlete(70.0, 1.80, "male")}
+#: Known open: the long-jump template's foot sinks into its compliant contact and slides on touching
+#: down, so the analysis finds too little of the contact and its drive misses most of the take-off.
+LONG_JUMP_OPEN = pytest.mark.xfail(strict=True, reason="the analysis misses the long-jump template's contact")
+
+
+def filmed(model: str, template: str, seed: int):
+    """The simulator's jump (truth), its noisy markers' analysis, and the baseline run from it."""
+    a = ATHLETES[model]
+    body = build_body(model, mass_kg=a.mass_kg, height_m=a.height_m, sex=a.sex)
+    setup, spec = template_setup(body, template)
+    truth = simulate(setup, duration_s=RECORD_S, output_hz=RATE)
+    rng = np.random.default_rng(seed)
+    t = truth.t.tolist()
+    markers = {"capture_fps": RATE, "markers": {
+        name: {"t": t, "x_m": (p[:, 0] + rng.normal(0.0, NOISE_M, p.shape[0])).tolist(),
+               "y_m": (p[:, 1] + rng.normal(0.0, NOISE_M, p.shape[0])).tolist()}
+        for name, p in result_points(body, truth.to_contract()).items()}}
+    analysis = analyse_markers(markers, a, {"model": model, "surface": spec.surface}).to_contract()
+    # the record starts in the push (blade on the ice, knee bent), and the baseline with it: the
+    # analysis, which finds the contact from the blade's height and speed, dates it some 40 ms late
+    baseline = from_analysis(body, analysis, surface=spec.surface, t_start=float(truth.t[0]))
+    run = simulate(baseline.setup, duration_s=RECORD_S - baseline.t_start, output_hz=RATE)
+    return body, truth, analysis, baseline, run
+
+
+def against_truth(body, truth, run, t_end: float) -> tuple[float, float]:
+    """Largest CoM distance (m) and worst joint's RMS angle error (deg) of the run from the truth."""
+    t = truth.t[(truth.t >= run.t[0]) & (truth.t <= t_end)]
+    com = np.stack([np.interp(t, run.t, run.com[:, k]) for k in range(2)], 1)
+    true_com = np.stack([np.interp(t, truth.t, truth.com[:, k]) for k in range(2)], 1)
+    phi, true_phi = joint_angles(body, run.angles), joint_angles(body, truth.angles)
+    rms = []
+    for k in range(phi.shape[1]):
+        d = np.interp(t, run.t, phi[:, k]) - np.interp(t, truth.t, true_phi[:, k])
+        rms.append(math.degrees(math.sqrt(np.mean(((d + math.pi) % (2 * math.pi) - math.pi) ** 2))))
+    return float(np.hypot(*(com - true_com).T).max()), max(rms)
+
+
+#: Known open (measured with seed 7: CoM 0.49 m off on hominoid6, 0.35 m on segments12; 2-12 cm
+#: when the floor is put at the blade's start height, depending on the noise): the record starts
+#: in the push, where the filtered kinematics carry the filter's edge transient; the analysis dates
+#: the contact some 40 ms late (the blade sinks into the compliant contact); and a few millimetres
+#: of difference in that sink change the take-off velocity by centimetres per second.
+COM_OPEN = pytest.mark.xfail(strict=True, reason="the CoM path from noisy markers is off by 0.1-0.5 m")
+
+
+@pytest.fixture(scope="module", params=["hominoid6", "segments12"])
+def skating(request):
+    return filmed(request.param, "skating_jump", seed=7)
+
+
+def test_joint_angles_from_noisy_markers_follow_the_simulated_jump(skating):
+    body, truth, analysis, baseline, run = skating
+    assert analysis["filter"]["cutoff_hz"] < 40.0                  # the analysis really smoothed
+    rep = reproduction(baseline, run)
+    landing = truth.metrics["landing_time_s"]
+    assert rep["interval_s"][0] == 0.0 and rep["interval_s"][1] >= landing - 0.02   # push and flight
+    assert rep["worst_joint_angle_rms_deg"] <= 2 * ANGLE_TOLERANCE_DEG
+    assert against_truth(body, truth, run, landing)[1] <= 2 * ANGLE_TOLERANCE_DEG
+
+
+@COM_OPEN
+def test_com_path_from_noisy_markers_follows_the_simulated_jump(skating):
+    body, truth, analysis, baseline, run = skating
+    rep = reproduction(baseline, run)
+    assert rep["com_max_error_m"] <= 2 * COM_TOLERANCE_M
+    assert against_truth(body, truth, run, truth.metrics["landing_time_s"])[0] <= 2 * COM_TOLERANCE_M
+
+
+@LONG_JUMP_OPEN
+@pytest.mark.parametrize("model", ["hominoid6", "segments12"])
+def test_long_jump_from_noisy_markers_follows_the_simulated_jump(model):
+    body, truth, analysis, baseline, run = filmed(model, "long_jump", seed=7)
+    rep = reproduction(baseline, run)
+    assert rep["com_max_error_m"] <= 2 * COM_TOLERANCE_M
+    assert rep["worst_joint_angle_rms_deg"] <= 2 * ANGLE_TOLERANCE_DEG
