@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import importlib
 import logging
+import re
 from contextlib import asynccontextmanager
 
 from fastapi import APIRouter, FastAPI
 from sqlalchemy import text
 
 from service.auth import ensure_admin_key
+from service.body_limit import BodyLimit
 from service.config import Settings, get_settings
 from service.db import make_engine, read_only_sessions, session_factory
 from service.errors import install_error_handlers
@@ -28,6 +30,8 @@ ROUTER_MODULES = [
     "service.simulations.router",
     "service.compare.router",
 ]
+#: Requests that stream their body to disk under their own cap (max_upload_bytes): clip uploads.
+STREAMED_UPLOAD = re.compile(rf"{API_PREFIX}/jumps/[^/]+/clip/?")
 log = logging.getLogger("jumplab")
 
 
@@ -58,6 +62,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.read_session_factory = read_only_sessions(engine, info=info)
     app.state.admin_key = admin_key
     install_error_handlers(app)
+    app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes,
+                       exempt=lambda method, path: method == "PUT" and STREAMED_UPLOAD.fullmatch(path) is not None)
 
     api = APIRouter(prefix=API_PREFIX)
     for module in ROUTER_MODULES:

@@ -44,6 +44,8 @@ class Settings(BaseSettings):
         "stored in data_dir/admin_key and printed once.",
     )
     max_upload_bytes: int = Field(2 * GIB, gt=0, description="Largest clip accepted by PUT .../clip (bytes).")
+    max_body_bytes: int = Field(
+        64 * 1024**2, gt=0, description="Largest request body other than a clip (bytes): JSON, marker files.")
 
     job_lease_s: float = Field(30.0, gt=0, description="A claimed job's lease (s); its worker renews it every min(lease/3, 1 s).")
     job_max_attempts: int = Field(3, ge=1, description="Attempts before a job ends failed.")

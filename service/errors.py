@@ -106,6 +106,15 @@ def install_error_handlers(app: FastAPI) -> None:
             status_code=422,
         )
 
+    @app.exception_handler(RecursionError)
+    async def _too_deep(_request: Request, exc: RecursionError):
+        """A body nested too deeply to parse (``[[[[…``): bad input, not our fault."""
+        return JSONResponse(
+            error_body("body_too_deep", "The request body is nested too deeply to read; send a flat document "
+                       "(the formats in /docs nest a few levels at most)."),
+            status_code=422,
+        )
+
     @app.exception_handler(Exception)
     async def _unexpected(_request: Request, exc: Exception):
         log.exception("unhandled error", exc_info=exc)

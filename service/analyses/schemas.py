@@ -6,9 +6,11 @@ so that the request and the worker word their errors alike.
 """
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+
+MarkerName = Annotated[str, Field(min_length=1, max_length=64)]
 
 
 class CustomSegment(BaseModel):
@@ -50,12 +52,13 @@ class AnalysisCreate(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     model: Literal["hominoid6", "segments12"] | CustomModel = "hominoid6"
-    marker_map: dict[str, str] | None = Field(None, description="Your marker names -> the model's.")
+    marker_map: dict[MarkerName, MarkerName] | None = Field(None, max_length=64, description="Your marker names -> the model's.")
     segment_parameters: Literal["de_leva_1996", "dempster_winter"] | None = None
     filter: FilterSpec | None = None
     external_forces: list[ExternalForce] | None = None
     surface: Literal["track", "ice"] | None = Field(None, description="How contacts are found from the feet: "
                                                     "track (a foot in contact rests) or ice (a blade glides); "
                                                     "default from the jump type.")
-    plot_time_s: float | None = Field(None, description="Instant (s) of the stick figure with joint load arrows; "
-                                                         "default: the peak ground force, else take-off.")
+    plot_time_s: float | None = Field(None, ge=0, allow_inf_nan=False,
+                                      description="Instant (s from the first frame) of the stick figure with joint load "
+                                                  "arrows, inside the record; default: the peak ground force, else take-off.")

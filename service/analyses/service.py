@@ -63,9 +63,14 @@ def create_analysis_job(session: Session, storage: Storage, *, club_id: int, jum
     athlete = session.get(Athlete, jump.athlete_id)
     ms = latest_marker_set(session, jump)
     options = request_options(body)
+    markers = load_marker_data(storage, ms)
+    if body.plot_time_s is not None and markers.frames and not markers.t[0] <= body.plot_time_s <= markers.t[-1]:
+        raise ApiError(422, "invalid_analysis", f"plot_time_s = {body.plot_time_s:g} s is outside the record "
+                       f"({markers.t[0]:g} to {markers.t[-1]:g} s); choose an instant inside it, or leave it out.",
+                       {"field": "plot_time_s"})
     analysis = numerics()
     try:
-        analysis.check_request(options, load_marker_data(storage, ms).names, fs_hz=ms.capture_fps)
+        analysis.check_request(options, markers.names, fs_hz=ms.capture_fps)
     except analysis.AnalysisInputError as e:
         raise invalid(e) from None
     try:

@@ -42,3 +42,66 @@ def test_nul_in_text_is_refused_or_kept_but_never_500(client, club):
     if response.status_code == 422:
         assert response.json()["error"]["code"] == "value_out_of_range"
         assert client.get("/api/v1/athletes", headers=headers).json()["total"] == 0
+
+
+def test_a_body_nested_too_deeply_is_a_422(client, club, admin_headers):
+    _, headers = club
+    deep = "[" * 100_000
+    for path, method, hdrs in (("/api/v1/jumps/1/markers", "PUT", headers), ("/api/v1/clubs", "POST", admin_headers)):
+        response = client.request(method, path, content=deep, headers={**hdrs, "Content-Type": "application/json"})
+        assert 400 <= response.status_code < 500, (path, response.text)
+        assert response.json()["error"]["message"]
+
+
+def test_bodies_over_the_limit_are_refused_before_they_are_read(database_url, tmp_path, admin_headers):
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    from tests.conftest import make_settings
+
+    app = create_app(make_settings(database_url, tmp_path, max_body_bytes=1000, max_upload_bytes=4000))
+    with TestClient(app) as client:
+        declared = client.post("/api/v1/clubs", json={"name": "x" * 2000}, headers=admin_headers)
+        streamed = client.post("/api/v1/clubs", content=(b"x" * 500 for _ in range(4)),
+                               headers={**admin_headers, "Content-Type": "application/json"})
+        for response in (declared, streamed):
+            assert response.status_code == 413, response.text
+            assert response.json()["error"]["code"] == "payload_too_large"
+            assert "JUMPLAB_MAX_BODY_BYTES" in response.json()["error"]["message"]
+        assert client.get("/api/v1/clubs", headers=admin_headers).json()["total"] == 0
+        key = client.post("/api/v1/clubs", json={"name": "small"}, headers=admin_headers).json()["api_key"]
+        headers = {"Authorization": f"Bearer {key}"}
+        athlete = client.post("/api/v1/athletes", json=ATHLETE, headers=headers).json()
+        jump = client.post("/api/v1/jumps", json={"athlete_id": athlete["id"], "jump_type": "long_jump"}, headers=headers).json()
+        # a clip streams to disk under its own cap: 3000 bytes pass this limit and reach the video probe
+        clip = client.put(f"/api/v1/jumps/{jump['id']}/clip", content=b"x" * 3000,
+                          headers={**headers, "Content-Type": "video/x-msvideo"})
+        assert clip.status_code == 415 and clip.json()["error"]["code"] == "not_a_video", clip.text
+        too_big = client.put(f"/api/v1/jumps/{jump['id']}/clip", content=b"x" * 5000,
+                             headers={**headers, "Content-Type": "video/x-msvideo"})
+        assert too_big.status_code == 413 and too_big.json()["error"]["code"] == "clip_too_large"
+
+
+def test_an_analysis_plot_instant_outside_the_record_is_a_422(client, club):
+    from tests.analysis.conftest import contract_markers, segments12_trial
+
+    _, headers = club
+    athlete = client.post("/api/v1/athletes", json=ATHLETE, headers=headers).json()
+    jump = client.post("/api/v1/jumps", json={"athlete_id": athlete["id"], "jump_type": "long_jump"}, headers=headers).json()
+    _, trial, markers = segments12_trial()
+    near = {k: v for k, v in markers.items() if not k.endswith("_far")}
+    put = client.put(f"/api/v1/jumps/{jump['id']}/markers", content=json.dumps(contract_markers(trial.t, near, 500.0)),
+                     headers={**headers, "Content-Type": "application/json"})
+    assert put.status_code == 201, put.text
+    url = f"/api/v1/jumps/{jump['id']}/analyses"
+    for bad in (trial.t[-1] + 1.0, -0.1, 1e30, "NaN", "Infinity"):
+        body = '{"model": "hominoid6", "plot_time_s": %s}' % (bad if isinstance(bad, str) else repr(float(bad)))
+        response = client.post(url, content=body, headers={**headers, "Content-Type": "application/json"})
+        assert response.status_code == 422, (bad, response.text)
+        assert "plot_time_s" in response.text
+    for bad in ({"marker_map": {"": "hip"}}, {"marker_map": {"x" * 65: "hip"}},
+                {"marker_map": {f"m{i}": "hip" for i in range(65)}}):
+        assert client.post(url, json={"model": "hominoid6", **bad}, headers=headers).status_code == 422, bad
+    assert client.get("/api/v1/jobs", headers=headers).json()["total"] == 0
+    inside = client.post(url, json={"model": "hominoid6", "plot_time_s": float(trial.t[len(trial.t) // 2])}, headers=headers)
+    assert inside.status_code == 202, inside.text
