@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import make_interp_spline
 
 SPLINE_SUPPORT = 4          # measured samples used on each side of a gap
 
@@ -35,7 +35,7 @@ def fill_gaps(xy: np.ndarray, quality: np.ndarray, max_gap: int = 10,
             support = np.concatenate([before, after])
             gap = np.arange(start, stop)
             if support.size >= 4:
-                fill = CubicSpline(support, xy[support, k])(gap)
+                fill = make_interp_spline(support, xy[support, k], k=3)(gap)    # not-a-knot, as CubicSpline
             else:
                 fill = np.stack([np.interp(gap, support, xy[support, k, c]) for c in range(2)], axis=1)
             if bounds is not None and (np.any(fill < -0.5) or np.any(fill[:, 0] > bounds[0] - 0.5)

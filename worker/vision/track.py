@@ -204,6 +204,7 @@ class Tracker:
         self._dist = np.zeros((m, kern.MAX_CANDIDATES))
         self._allowed = np.zeros((m, kern.MAX_CANDIDATES), np.bool_)
         self._gate = np.zeros(m)
+        self._needs = np.zeros(len(self.members), np.int64)
         for k, blob in enumerate(seeds):
             kern.add_area(self._areas, self._n_areas, self._area_next, self._typical_area, self._radius, k, float(blob.area))
             if prior is not None and prior[k] is not None and np.all(np.isfinite(prior[k][1:])):
@@ -218,13 +219,13 @@ class Tracker:
     def step(self, frame: np.ndarray, out: Detections, row: int) -> None:
         """Detect every marker in the next frame, into row ``row`` of ``out``."""
         self.step_index += 1
-        needs = kern.track_step(
+        needs = self._needs
+        if not kern.track_step(
             frame, self.step_index, self._lows, self._highs, self._wraps, self._weights, self._order,
             self._group_start, self._cfg, _NEAR, _APART, _SDIV, _HDIV, self._samples, self._n_samples,
             self._velocity, self._restart, self._areas, self._n_areas, self._area_next, self._typical_area,
             self._radius, self._missed, out.xy, out.area, out.contrast, out.residual, row, self._cand,
-            self._n_cand, self._dist, self._allowed, self._gate)
-        if not needs.any():
+            self._n_cand, self._dist, self._allowed, self._gate, needs):
             return
         for g, members in enumerate(self.members):
             if needs[g] & kern.NEEDS_ASSIGNMENT:

@@ -153,17 +153,18 @@ def _touch(frame, windows):
 @njit(cache=True, nogil=True)
 def track_step(frame, step, lows, highs, wraps, weights, order, group_start, cfg, near_off, apart_off, sdiv, hdiv,
                samples, n_samples, velocity, restart, areas, n_areas, area_next, typical_area, radius, missed,
-               out_xy, out_area, out_contrast, out_residual, row, cand, n_cand, dist, allowed, gate):
+               out_xy, out_area, out_contrast, out_residual, row, cand, n_cand, dist, allowed, gate, needs):
     """Detect every marker in ``frame`` (step ``step`` from the seed), into row ``row`` of the outputs.
 
     ``order`` lists the markers grouped by colour, group ``g`` being ``order[group_start[g]:
     group_start[g + 1]]``. Fills ``cand`` (groups, MAX_CANDIDATES, 5) [x, y, area, contrast, at
     image edge] with ``n_cand`` per group, ``dist`` and ``allowed`` (markers, MAX_CANDIDATES) and
-    ``gate`` (markers,). Returns, per group, the work left to the caller (NEEDS_* bits, 0 none).
+    ``gate`` (markers,), and ``needs`` (groups,) with the work left to the caller per group (NEEDS_*
+    bits, 0 none). Returns whether any is left (the states are then not updated yet).
     """
     height, width = frame.shape[0], frame.shape[1]
     n_groups = group_start.shape[0] - 1
-    needs = np.zeros(n_groups, np.int64)
+    needs[:] = 0
     for k in range(out_xy.shape[1]):
         out_xy[row, k, 0] = out_xy[row, k, 1] = np.nan
         out_area[row, k] = out_contrast[row, k] = out_residual[row, k] = np.nan
@@ -237,9 +238,8 @@ def track_step(frame, step, lows, highs, wraps, weights, order, group_start, cfg
             chosen[i] = best
         record_assigned(tracked[:n_tracked], chosen[:n_tracked], g, cand, dist, gate, radius, out_xy, out_area,
                         out_contrast, out_residual, row)
-    if touched < 0:               # never: uses the fetched bytes, so that the fetch is not optimised away
-        needs[0] = -1
-    if not needs.any():
+    left = needs.any() or touched < 0     # (never negative: using the sum keeps the fetch from being optimised away)
+    if not left:
         update_states(step, out_xy, out_area, row, samples, n_samples, velocity, restart, areas, n_areas, area_next,
                       typical_area, radius, missed)
-    return needs
+    return left
