@@ -66,3 +66,58 @@ def test_other_clubs_objects_answer_404(client, club, other_club, b_objects, mak
     assert b_jump["notes"] is None and b_jump["clip"]["status"] == "ready"
     assert client.get(f"/api/v1/jumps/{jump}/clip/frames/0.png", headers=b).status_code == 200
     assert client.get(f"/api/v1/jobs/{job}", headers=b).json()["status"] == "succeeded"
+
+
+def test_other_clubs_analyses_simulations_and_comparisons_answer_404(client, club, other_club, drain):
+    """Club B's analysed jump and its simulation: club A's key finds none of it, by any route."""
+    import json
+
+    from tests.analysis.conftest import contract_markers, segments12_trial
+
+    _, a = club
+    _, b = other_club
+    athlete_body = {"name": "B", "discipline": "long_jump", "sex": "male", "height_m": 1.8, "mass_kg": 70}
+    athlete = client.post("/api/v1/athletes", json=athlete_body, headers=b).json()["id"]
+    jump = client.post("/api/v1/jumps", json={"athlete_id": athlete, "jump_type": "long_jump"}, headers=b).json()["id"]
+    _, trial, markers = segments12_trial()
+    near = {k: v for k, v in markers.items() if not k.endswith("_far")}
+    client.put(f"/api/v1/jumps/{jump}/markers", content=json.dumps(contract_markers(trial.t, near, 500.0)),
+               headers={**b, "Content-Type": "application/json"})
+    client.post(f"/api/v1/jumps/{jump}/analyses", json={"model": "hominoid6"}, headers=b)
+    sim = client.post("/api/v1/simulations", json={"model": "hominoid6", "athlete_id": athlete, "template": "long_jump",
+                                                   "duration_s": 0.5, "output_rate_hz": 100, "animation": False},
+                      headers=b).json()["id"]
+    drain()
+    analysis = client.get(f"/api/v1/jumps/{jump}/analysis", headers=b).json()
+    assert client.get(f"/api/v1/simulations/{sim}", headers=b).json()["status"] == "succeeded"
+    plot = next(iter(analysis["plots"].values()))
+
+    own_athlete = client.post("/api/v1/athletes", json={**athlete_body, "name": "A"}, headers=a).json()["id"]
+    calls = [
+        ("POST", f"/api/v1/jumps/{jump}/analyses", {"model": "hominoid6"}),
+        ("GET", f"/api/v1/jumps/{jump}/analyses", None),
+        ("GET", f"/api/v1/jumps/{jump}/analysis", None),
+        ("GET", f"/api/v1/jumps/{jump}/analysis?format=csv&analysis_id={analysis['id']}", None),
+        ("GET", plot, None),
+        ("GET", f"/api/v1/jumps/{jump}/markers", None),
+        ("POST", "/api/v1/simulations", {"model": "hominoid6", "athlete_id": athlete, "template": "long_jump",
+                                         "duration_s": 0.5}),
+        ("POST", "/api/v1/simulations", {"model": "hominoid6", "athlete_id": own_athlete, "from_jump": {"jump_id": jump},
+                                         "duration_s": 0.5}),
+        ("GET", f"/api/v1/simulations/{sim}", None),
+        ("GET", f"/api/v1/simulations/{sim}/animation?format=gif", None),
+        ("GET", f"/api/v1/simulations/{sim}/plots/kinematics.png", None),
+        ("DELETE", f"/api/v1/simulations/{sim}", None),
+        ("GET", f"/api/v1/compare?simulations={sim},{sim}", None),
+        ("GET", f"/api/v1/compare?jumps={jump},{jump}", None),
+    ]
+    for method, path, body in calls:
+        response = client.request(method, path, json=body, headers=a)
+        assert response.status_code == 404, (method, path, response.text)
+        assert response.json()["error"]["code"].endswith("_not_found"), (method, path)
+    for path in (f"/api/v1/simulations?athlete_id={athlete}", f"/api/v1/simulations?jump_id={jump}", "/api/v1/simulations"):
+        assert client.get(path, headers=a).json()["total"] == 0, path
+    assert client.get("/api/v1/jobs", headers=a).json()["total"] == 0
+    # club B's results are untouched
+    assert client.get(f"/api/v1/simulations/{sim}", headers=b).json()["status"] == "succeeded"
+    assert client.get(f"/api/v1/jumps/{jump}/analyses", headers=b).json()["total"] == 1
