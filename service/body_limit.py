@@ -35,7 +35,7 @@ class BodyLimit:
             await self.app(scope, receive, send)
             return
         length = Headers(scope=scope).get("content-length", "")
-        if length.isdigit() and int(length) > self.max_bytes:
+        if length.isascii() and length.isdigit() and int(length) > self.max_bytes:
             body = error_body("payload_too_large", too_large_message(self.max_bytes))
             await JSONResponse(body, status_code=413)(scope, receive, send)
             return

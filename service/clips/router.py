@@ -41,7 +41,7 @@ def _check_headers(request: Request, max_bytes: int) -> None:
             f"not {content_type} (with curl: --data-binary @clip.avi).",
         )
     length = request.headers.get("content-length")
-    if length and length.isdigit() and int(length) > max_bytes:
+    if length and length.isascii() and length.isdigit() and int(length) > max_bytes:
         raise too_large(max_bytes)
 
 

@@ -30,7 +30,7 @@ def parse_ids(value: str | None, what: str) -> list[int]:
     out = []
     for part in value.split(","):
         part = part.strip()
-        if not part.isdigit():
+        if not (part.isascii() and part.isdigit()):
             raise ApiError(422, "validation_error", f"{what}: {part!r} is not an id; give ids separated by commas, e.g. {what}=3,5.")
         out.append(int(part))
     return out

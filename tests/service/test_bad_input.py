@@ -105,3 +105,15 @@ def test_an_analysis_plot_instant_outside_the_record_is_a_422(client, club):
     assert client.get("/api/v1/jobs", headers=headers).json()["total"] == 0
     inside = client.post(url, json={"model": "hominoid6", "plot_time_s": float(trial.t[len(trial.t) // 2])}, headers=headers)
     assert inside.status_code == 202, inside.text
+
+
+def test_ids_in_words_of_other_scripts_are_a_422_not_a_500(client, club):
+    """'²' and '٣' are digits to str.isdigit() but no id."""
+    _, headers = club
+    for ids in ("1,²", "٣,1", "1,,2", "x"):
+        response = client.get("/api/v1/compare", params={"jumps": ids}, headers=headers)
+        assert response.status_code == 422, (ids, response.text)
+        assert "jumps" in response.json()["error"]["message"]
+    odd_length = client.post("/api/v1/athletes", content=json.dumps(ATHLETE).encode(),
+                             headers={**headers, "Content-Type": "application/json", "Content-Length": b"\xb2"})
+    assert odd_length.status_code < 500, odd_length.text
