@@ -74,7 +74,8 @@ class Optimise(BaseModel):
     model_config = ConfigDict(extra="forbid")
     objective: Objective
     parameters: dict[str, tuple[float, float]] = Field(
-        ..., description='{"<variation>[.<joint>]": [low, high]} inside the variation\'s own range.')
+        ..., min_length=1, description='{"<variation>[.<joint>]": [low, high]} inside the variation\'s own range; '
+                                       'at least one.')
     max_joint_load_increase: float = Field(0.2, ge=0, le=2, description="Allowed rise of any joint's peak force over the baseline's (fraction).")
     max_evaluations: int = Field(60, ge=5, le=400, description="Simulations the search may run.")
 

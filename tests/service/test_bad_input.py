@@ -117,3 +117,13 @@ def test_ids_in_words_of_other_scripts_are_a_422_not_a_500(client, club):
     odd_length = client.post("/api/v1/athletes", content=json.dumps(ATHLETE).encode(),
                              headers={**headers, "Content-Type": "application/json", "Content-Length": b"\xb2"})
     assert odd_length.status_code < 500, odd_length.text
+
+
+def test_an_optimisation_over_no_parameter_is_a_422(client, club):
+    _, headers = club
+    athlete = client.post("/api/v1/athletes", json=ATHLETE, headers=headers).json()
+    body = {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump", "duration_s": 0.5,
+            "optimise": {"objective": "horizontal_distance_m", "parameters": {}}}
+    response = client.post("/api/v1/simulations", json=body, headers=headers)
+    assert response.status_code == 422 and "optimise.parameters" in response.json()["error"]["message"], response.text
+    assert client.get("/api/v1/simulations", headers=headers).json()["total"] == 0
