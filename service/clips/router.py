@@ -8,6 +8,7 @@ import cv2
 from fastapi import APIRouter, Path, Query, Request
 from fastapi.responses import FileResponse, Response, StreamingResponse
 from starlette.concurrency import run_in_threadpool
+from starlette.responses import MalformedRangeHeader, RangeNotSatisfiable
 
 from service.auth import BearerCredentials, CurrentClub, club_for_credentials
 from service.clips.service import get_clip
@@ -100,6 +101,7 @@ def get_clip_file(jump_id: int, club: CurrentClub, session: SessionDep, request:
     filename = f"jump-{jump_id}.{ext}"
     path = storage.file_path(clip.storage_key)
     if path is not None:  # local storage: Range requests work (a <video> element can seek)
+        _check_range(request.headers.get("range"), clip.size_bytes)
         return FileResponse(path, media_type=clip.content_type, filename=filename, headers={"ETag": f'"{clip.sha256}"'})
     return StreamingResponse(
         _chunks(storage, clip.storage_key),
@@ -110,6 +112,20 @@ def get_clip_file(jump_id: int, club: CurrentClub, session: SessionDep, request:
             "ETag": f'"{clip.sha256}"',
         },
     )
+
+
+def _check_range(http_range: str | None, size: int) -> None:
+    """A Range header FileResponse would refuse answers here, in the contract's error shape (400 or 416)."""
+    if http_range is None:
+        return
+    try:
+        FileResponse._parse_range_header(http_range, size)  # the very parser FileResponse then applies
+    except MalformedRangeHeader as exc:
+        raise ApiError(400, "bad_range", f"Range {http_range[:100]!r}: {exc.content or 'not a byte range'}; "
+                       "ask for e.g. 'bytes=0-1023'.") from None
+    except RangeNotSatisfiable:
+        raise ApiError(416, "range_not_satisfiable", f"Range {http_range[:100]!r} starts beyond the clip's "
+                       f"{size} bytes.", headers={"Content-Range": f"bytes */{size}"}) from None
 
 
 def frame_png(storage: Storage, key: str, n: int) -> bytes | None:

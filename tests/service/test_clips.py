@@ -48,6 +48,10 @@ def test_upload_probe_ingest_and_frames(client, club, jump, make_clip, drain, ap
     assert download.status_code == 200 and download.content == data and download.headers["content-type"] == "video/x-msvideo"
     part = client.get(f"/api/v1/jumps/{jump['id']}/clip", headers={**headers, "Range": "bytes=100-199"})
     assert part.status_code == 206 and part.content == data[100:200]
+    for bad, status in (("bytes=abc", 400), ("bytes=200-100", 400), ("items=0-5", 400), (f"bytes={len(data)}-", 416)):
+        refused = client.get(f"/api/v1/jumps/{jump['id']}/clip", headers={**headers, "Range": bad})
+        assert refused.status_code == status and refused.json()["error"]["message"], (bad, refused.text)
+    assert refused.headers["content-range"] == f"bytes */{len(data)}"
 
     frame = client.get(f"/api/v1/jumps/{jump['id']}/clip/frames/11.png", headers=headers)
     assert frame.status_code == 200 and frame.headers["content-type"] == "image/png"
