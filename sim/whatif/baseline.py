@@ -245,7 +245,9 @@ SKATING_POSE = {"trunk": 70.96, "thigh": 141.52, "shank": 80.13, "foot": -9.57, 
 #: simulator's segments are rigid and its tracked joints stiff, so this spring stands for all the
 #: compliance a real take-off leg has below the knee: heel pad, shoe, track or blade, and the
 #: ankle's and foot's give.  With the simulator's own stiff floor (5 mm) a planted leg hits like a
-#: strut and the take-off is over in 0.02-0.05 s at 20-70 body weights.
+#: strut and the take-off is over in 0.02-0.05 s at 20-70 body weights.  The price: a foot sinks
+#: 6-7 cm at the take-off's peak (more under a stiff-legged landing), which an analysis of the
+#: simulated markers reads as a floor that low (see tests/whatif/test_chain.py).
 FOOT_CONTACT_DEPTH_M = 0.05
 FOOT_CONTACT_DAMPING_RATIO = 0.06
 FOOT_CONTACT_LOAD_BW = 8.0
@@ -291,12 +293,17 @@ class TemplateSpec:
 #: Lees et al. 1994), take-off after 0.11-0.12 s of contact (published 0.11-0.13 s) at 3.0-3.3 m/s
 #: vertical and 7.3-8.0 m/s horizontal (a loss of 1-1.7 m/s; published 1-2 m/s), take-off angle
 #: 20-24° (published 18-24°), ground reaction peaking at 9-11 body weights (published 8-12 on the
-#: impact) and about 4 on average.
+#: impact) and 4-5 on average; flight 0.7 s.
 #:
 #: ``skating_jump``: from a deep knee bend gliding at 4 m/s, 0.13 s of push (published 0.1-0.15 s),
 #: leaving the ice at 2.5-2.6 m/s vertical (King et al. 2004: 2-3 m/s for single to triple jumps,
 #: flights of 0.45-0.7 s) and 4 m/s horizontal (King et al.: 3-4.5 m/s), ground reaction peaking at
-#: 4-5 body weights.
+#: 4-5 body weights; flight 0.55-0.7 s.
+#:
+#: The same programme on other bodies gives other jumps (a stronger, heavier body jumps higher):
+#: on hominoid6 from 50 kg women to 85 kg men the long-jump take-off is 2.9-3.8 m/s vertical in
+#: 0.10-0.12 s, the skating one 2.4-3.1 m/s; segments12 women of 50-61 kg reach only 2.4-2.6 (long
+#: jump) and 1.75-1.9 m/s (skating).
 TEMPLATE_SPECS = {
     "long_jump": TemplateSpec(LONG_JUMP_POSE, (9.0, -0.3), 0.0, 0.1265,
                               {"hip": (None, 3.46, -5.0, -10.0), "knee": (None, -17.04, -8.12, -20.0),
