@@ -1,6 +1,6 @@
 """Marker extraction speed against decode-only on the same clip, and memory over a long clip.
 
-    .venv/bin/python bench/markers.py [--frames 5000] [--keep DIR]
+    .venv/bin/python bench/markers.py [--frames 5000] [--runs 3] [--keep DIR]
 
 The clip: the rendered jumper (tests/vision/render.py) with 12 markers, 800x600, MPEG-4 Part 2,
 going there and back every 250 frames (so the toe leaves and re-enters the frame, the knees and
@@ -9,7 +9,7 @@ ankles cross, the forearm hides the hip, over and over). Printed:
 - decode-only frames/s (plain ``cv2.VideoCapture.read`` loop: the floor), and through the
   extraction's own threaded reader;
 - whole-extraction frames/s (decode + detect + track + gap fill, no overlay) and its ratio to
-  decode-only (goal >= 0.8);
+  decode-only (goal >= 0.8), ``--runs`` times back to back, with the range of the ratio;
 - the resident memory of the extracting process every 500 frames and its peak (flat = it does
   not grow with the clip's length);
 - overlay drawing + encoding frames/s for comparison, and the RMS error against the truth.
@@ -94,12 +94,17 @@ def decode_only(path: Path) -> tuple[float, float]:
 
 def extraction_child(path: str, names, hsv, seeds, queue) -> None:
     """In a fresh process: warm up the jitted kernels, extract, report time and memory."""
-    from worker.vision.detect import HsvRange, find_blobs
+    import cv2
+
+    from worker.vision.detect import HsvRange
     from worker.vision.extract import extract_markers
-    from worker.vision.track import MarkerSpec
+    from worker.vision.track import Detections, MarkerSpec, Tracker, seed_detections
 
     specs = [MarkerSpec(n, HsvRange.checked(*hsv[n])) for n in names]
-    find_blobs(np.zeros((40, 40, 3), np.uint8), specs[0].colour, (0, 0, 40, 40))   # load the numba cache
+    cap = cv2.VideoCapture(path)          # load (or compile) every kernel on two frames, untimed
+    first, second = cap.read()[1], cap.read()[1]
+    cap.release()
+    Tracker(specs, seed_detections(first, specs, seeds), first.shape).step(second, Detections.empty(2, len(specs)), 1)
     samples = []
 
     def progress(done: int, total: int) -> None:
@@ -159,6 +164,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=5000)
     parser.add_argument("--keep", type=Path, help="folder to keep the clip in (default: a temporary one)")
+    parser.add_argument("--runs", type=int, default=3, help="decode + extraction runs back to back (default 3)")
     args = parser.parse_args()
     folder = args.keep or Path(tempfile.mkdtemp(prefix="jumplab-bench-"))
     folder.mkdir(parents=True, exist_ok=True)
@@ -171,7 +177,8 @@ def main() -> None:
 
     seeds = {n: [float(v) for v in truth[0, k]] for k, n in enumerate(names)}
     ctx = multiprocessing.get_context("spawn")
-    for run in (1, 2):              # twice, decode and extraction back to back: the machine is shared
+    ratios = []
+    for run in range(1, args.runs + 1):   # decode and extraction back to back, repeated: the machine is shared
         plain, threaded = decode_only(path)
         queue = ctx.Queue()
         child = ctx.Process(target=extraction_child, args=(str(path), names, hsv, seeds, queue))
@@ -182,6 +189,8 @@ def main() -> None:
         print(f"run {run}: decode only (cv2 read loop) {plain:6.0f} frames/s, (threaded FrameReader) {threaded:6.0f}; "
               f"whole extraction (no overlay) {fps:6.0f} frames/s; ratio {fps / plain:.2f} (goal >= 0.8); "
               f"load {os.getloadavg()[0]:.1f}")
+        ratios.append(fps / plain)
+    print(f"ratio over {len(ratios)} runs: {min(ratios):.2f} to {max(ratios):.2f} (goal >= 0.8)")
     ms = tracking_ms_per_frame(path, names, hsv, seeds)
     print(f"detect + track alone (frames decoded beforehand): {ms:.2f} ms per frame = {1000 / ms:.0f} frames/s; "
           f"decoding: {1000 / plain:.2f} ms per frame")

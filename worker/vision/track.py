@@ -22,8 +22,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from worker.vision import tracking_kernels as kern
-from worker.vision.detect import _APART, _HDIV, _NEAR, _RING_REACH, _SDIV, BLOB_MARGIN_PX, Blob, HsvRange, find_blobs, \
-    find_blobs_everywhere
+from worker.vision.detect import _APART, _HDIV, _NEAR, _SDIV, Blob, HsvRange, find_blobs, find_blobs_everywhere
 from worker.vision.errors import ExtractionRequestError
 
 
@@ -181,12 +180,7 @@ class Tracker:
         self._highs = np.array([s.colour.high for s in specs], np.int64).reshape(m, 3)
         self._wraps = np.array([s.colour.wraps for s in specs], np.bool_)
         self._weights = np.array([s.colour.weights for s in specs], np.float64).reshape(m, 3)
-        st = settings
-        self._cfg = np.zeros(13)
-        self._cfg[[kern.GATE, kern.GROWTH, kern.SEED_RADIUS, kern.PREDICT, kern.AREA_LO, kern.AREA_HI, kern.MIN_AREA,
-                   kern.MAX_AREA, kern.MIN_FILL, kern.MAX_ASPECT, kern.REACQUIRE_EVERY, kern.MARGIN, kern.RING_REACH]] = [
-            st.gate_px, st.gate_growth_px, st.seed_radius_px, st.predict_frames, st.area_ratio[0], st.area_ratio[1],
-            st.min_area_px, 5000.0, 0.3, 3.5, st.reacquire_every, BLOB_MARGIN_PX, _RING_REACH]
+        self._cfg = kern.tracker_config(settings)
         # Marker state (see tracking_kernels' docstring).
         self._samples = np.zeros((m, settings.history, 3))
         self._n_samples = np.zeros(m, np.int64)

@@ -28,7 +28,7 @@ import math
 import numpy as np
 from numba import njit
 
-from worker.vision.detect import _find_blobs_kernel
+from worker.vision.detect import _RING_REACH, BLOB_MARGIN_PX, _find_blobs_kernel
 
 AREA_HISTORY = 15           # blob areas in a marker's median area
 MAX_CANDIDATES = 64         # distinct blobs of one colour kept per frame (a marker's few windows hold a handful)
@@ -37,6 +37,17 @@ NEEDS_ASSIGNMENT, NEEDS_SEARCH = 1, 2
 # Indices into the ``cfg`` array of settings (see ``tracker_config``).
 GATE, GROWTH, SEED_RADIUS, PREDICT, AREA_LO, AREA_HI, MIN_AREA, MAX_AREA, MIN_FILL, MAX_ASPECT, \
     REACQUIRE_EVERY, MARGIN, RING_REACH = range(13)
+
+
+def tracker_config(settings) -> np.ndarray:
+    """A ``TrackingSettings`` as the kernels read it (``cfg``), with ``find_blobs``' shape checks."""
+    cfg = np.zeros(13)
+    cfg[[GATE, GROWTH, SEED_RADIUS, PREDICT, AREA_LO, AREA_HI, MIN_AREA, MAX_AREA, MIN_FILL, MAX_ASPECT,
+         REACQUIRE_EVERY, MARGIN, RING_REACH]] = [
+        settings.gate_px, settings.gate_growth_px, settings.seed_radius_px, settings.predict_frames,
+        settings.area_ratio[0], settings.area_ratio[1], settings.min_area_px, 5000.0, 0.3, 3.5,
+        settings.reacquire_every, BLOB_MARGIN_PX, _RING_REACH]
+    return cfg
 
 
 @njit(cache=True, nogil=True)
