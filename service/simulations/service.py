@@ -273,6 +273,8 @@ def pictures_status(session: Session, sim: Simulation) -> str:
     jobs = session.scalars(select(Job).where(Job.club_id == sim.club_id, Job.kind == "simulation",
                                              Job.id > (sim.job_id or 0)).order_by(Job.id)).all()
     mine = [j for j in jobs if j.payload.get("simulation_id") == sim.id and j.payload.get("pictures")]
+    if mine and mine[-1].status == "succeeded":
+        return "ready"            # drawn, with nothing to show (e.g. a request with "animation": false)
     return "failed" if mine and mine[-1].status in ("failed", "cancelled") else "pending"
 
 

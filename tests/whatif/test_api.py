@@ -218,6 +218,12 @@ def test_skater3d_requests_go_to_the_3d_skater(client, club, drain):
     # pulling the arms in tighter spins faster: more revolutions in the same flight
     assert res["metrics"]["revolutions"] > res["baseline_metrics"]["revolutions"]
     assert res["differences"]["revolutions"] > 0
+    # the pictures job draws the 3-D animation (side view and from above, the baseline as a ghost)
+    drain()
+    sim = client.get(f"/api/v1/simulations/{r.json()['id']}", headers=headers).json()
+    assert sim["pictures"] == "ready" and {"animation_video", "animation_gif"} <= set(sim["artifacts"])
+    gif = client.get(sim["artifacts"]["animation_gif"], headers=headers)
+    assert gif.status_code == 200 and gif.headers["content-type"] == "image/gif" and gif.content[:3] == b"GIF"
 
 
 def test_cancelled_sweep_computes_nothing_and_lists(app, client, club, athlete, drain, monkeypatch):

@@ -408,6 +408,25 @@ def run(ctx: JobContext) -> dict:
     return {"simulation_id": p.simulation_id, "variants": len(result.get("rows", [])) or 1}
 
 
+def _skater3d_pictures(ctx: JobContext, p: Prepared, result: dict) -> dict[str, bytes]:
+    """The 3-D jump's animation (video, GIF): side view and view from above, the baseline as a ghost."""
+    if not p.request.get("animation", True):
+        return {}
+    from sim import skater3d
+    from worker.plots.animation import encode_gif, encode_video
+    from worker.plots.skater_animation import skater_frames, skater_result_for_animation
+
+    ctx.progress(0.3, "simulating the 3-D baseline again")
+    jump_type, rotations = p.skater3d_jump()
+    base = skater3d.skater_jump(p.athlete["mass_kg"], p.athlete["height_m"], p.athlete["sex"], jump_type, rotations,
+                                {}, duration_s=p.duration_s, output_hz=p.rate)
+    ghost = skater_result_for_animation(base) if result.get("variations") else None
+    ctx.progress(0.6, "rendering the animation")
+    frames = skater_frames(result, ghost=ghost, title="variant over baseline" if ghost else "baseline")
+    data, ext, _ = encode_video(frames)
+    return {f"animation_video.{ext}": data, "animation_gif.gif": encode_gif(frames)}
+
+
 def run_pictures(ctx: JobContext) -> dict:
     """The pictures of a stored result: the baseline and variant are simulated again (bit for bit the
     runs of the result) and drawn; the artifacts are recorded with the job."""
@@ -416,7 +435,7 @@ def run_pictures(ctx: JobContext) -> dict:
         data_key = session.get(Simulation, p.simulation_id).data_key
     result = json.loads(ctx.storage.get_bytes(data_key))
     if p.model == "skater3d":
-        pictures = {}
+        pictures = _skater3d_pictures(ctx, p, result)
         if "sweep" in result:
             from worker.plots.whatif_plots import metric_vs_parameter_png
             s = result["sweep"]
