@@ -535,10 +535,10 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
         if support:
             loads += _leftover_on_feet(body, kin, measured, {f: foot_contact[f] for f in support},
                                        {f: foot_pts[f] for f in support})
-        both = sum(foot_contact[f].astype(int) for f in support) > 1
-        if both.any():
-            warnings.append(f"both feet touch the ground in {int(both.sum())} frames without force data: "
-                            "the ground reaction is split equally between them")
+            both = np.sum([foot_contact[f] for f in support], axis=0) > 1
+            if both.any():
+                warnings.append(f"both feet touch the ground in {int(both.sum())} frames without force data: "
+                                "the ground reaction is split equally between them")
     elif not measured and any(c.any() for c in foot_contact.values()):
         warnings.append("the chain seems to touch the ground but no external_forces were given: its loads "
                         "are computed as if it were free")

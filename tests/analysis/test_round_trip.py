@@ -123,3 +123,47 @@ def test_with_a_force_plate_the_full_body_is_solved_from_the_ground_up(seg12):
     for k, j in enumerate(body.joint_names):  # measured 1.3-3.7 % of the peak
         rms = np.sqrt(np.mean((res.joint(j)[1] - exact.moment[:, k])[sl] ** 2))
         assert rms < 0.05 * np.abs(exact.moment[sl, k]).max(), (j, rms)
+
+
+def test_hominoid6_with_a_force_plate_under_its_one_foot(trip):
+    """hominoid6's only foot on a plate, so no foot is left for the leftover: solved from the ground
+    up.  The plate's record is the synthetic's exact ground load over the contact the analysis found,
+    so it steps to zero at that take-off; the analysis low-passes plate and markers at one cut-off
+    (as it should: same filter, consistent loads), so its loads are the exact loads seen through that
+    filter (measured 0.2-1.5 % of the peak; against the unfiltered truth the step costs up to 6 %)."""
+    from sim.filters import lowpass
+    from sim.inverse import cross2
+
+    body, sj, res_leftover, _ = trip
+    n = sj.t.size
+    c = res_leftover.contact
+    F, M = ground_reaction_leftover(body, sj.com, sj.com_acc, sj.alpha, np.zeros((n, 2)))  # M about the origin
+    F, M = F * c[:, None], M * c
+    toe = sj.markers["toe"]
+    size = np.hypot(F[:, 0], F[:, 1])
+    safe = np.maximum(size, 1e-9)
+    s = np.where(size > 1e-9, (cross2(toe, F) - M) / safe, 0.0)
+    cop = toe + s[:, None] * np.stack([-F[:, 1], F[:, 0]], 1) / safe[:, None]
+    plate = [{"segment": "foot", "t": sj.t.tolist(), "fx": F[:, 0].tolist(), "fy": F[:, 1].tolist(),
+              "cop_x": cop[:, 0].tolist(), "cop_y": cop[:, 1].tolist()}]
+    rng = np.random.default_rng(5)
+    noisy = {k: v + rng.normal(0, 0.0005, v.shape) for k, v in sj.markers.items()}
+    res = analyse_markers(MarkerSet.from_arrays(sj.t, noisy), Athlete(70.0, 1.80, "male"),
+                          {"model": "hominoid6", "external_forces": plate})
+    assert res.filter["forces_filtered"]
+    assert not any("both feet" in w for w in res.warnings)
+    fc, order = res.filter["cutoff_hz"], res.filter["order"]
+    seen = lambda x: lowpass(x, 500.0, fc, order)  # noqa: E731  the truth through the analysis's filter
+    exact = joint_loads(body, sj.com, sj.com_acc, sj.alpha, sj.joint_points, sj.com[:, 0],
+                        [ExternalLoad("foot", F, np.zeros((n, 2)), M)])
+    sl = (sj.t >= 0) & (sj.t <= END + 1e-9)
+    for k, j in enumerate(body.joint_names):
+        f, m = res.joint(j)
+        ref_m = seen(exact.moment[:, k])
+        ref_f = np.stack([seen(exact.force[:, k, 0]), seen(exact.force[:, k, 1])], 1)
+        assert np.sqrt(np.mean((m - ref_m)[sl] ** 2)) < 0.03 * np.abs(exact.moment[sl, k]).max(), j
+        frms = np.sqrt(np.mean(np.sum((f - ref_f) ** 2, axis=1)[sl]))
+        assert frms < 0.03 * np.hypot(*exact.force[sl, k].T).max(), j
+    # the ground reaction reported is the plate's
+    ref_g = np.stack([seen(F[:, 0]), seen(F[:, 1])], 1)
+    assert np.abs(res.ground_force[sl] - ref_g[sl]).max() < 1e-6 * body.weight_n
