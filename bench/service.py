@@ -1,13 +1,16 @@
 """Service benchmarks: queue throughput, clip upload, job-status latency. Figures are printed.
 
     .venv/bin/python bench/service.py                 # everything (about 3 minutes)
-    .venv/bin/python bench/service.py --only queue    # or upload / latency
+    .venv/bin/python bench/service.py --only queue    # or upload / latency / pickup
 
 - queue:   no-op jobs per second with 1, 2 and 4 worker processes, on SQLite and PostgreSQL
            (ratio against 1 worker on the same database).
 - upload:  a 500 MB clip through PUT /api/v1/jumps/{id}/clip of a real `jumplab api` process:
            MB/s (ratio against a plain file copy on the same disk) and the API's peak memory.
 - latency: p50/p99 of GET /api/v1/jobs/{id} under 50 concurrent clients (against GET /healthz).
+- pickup:  how long a job waits for an idle worker (started_at - created_at) with the default
+           worker_poll_s of 1 s, one job at a time, on SQLite and PostgreSQL (against the 0.5 s a
+           plain 1 s poll waits on average).
 
 PostgreSQL comes from JUMPLAB_TEST_POSTGRES_URL (default postgres@127.0.0.1:5432); a scratch
 database is created and dropped.
@@ -120,6 +123,53 @@ def queue_throughput(kind: str, workers: int, jobs: int, workdir: Path) -> float
             stop_workers(processes, 10)
             engine.dispose()
     return jobs / elapsed
+
+
+def pickup_waits(kind: str, jobs: int, workdir: Path) -> list[float]:
+    """Seconds each of ``jobs`` no-op jobs, enqueued one at a time at random moments, waited for
+    an idle worker running with the default poll interval."""
+    from worker.runner import start_workers, stop_workers
+
+    rng = np.random.default_rng(1)
+    with database(kind, workdir) as url:
+        settings = bench_settings(url, workdir).model_copy(update={"worker_poll_s": Settings().worker_poll_s})
+        engine = make_engine(url)
+        factory, reads = session_factory(engine), read_only_sessions(engine)
+        with factory.begin() as s:
+            club = Club(name="bench", api_key_hash=uuid.uuid4().hex * 2, api_key_prefix="b")
+            s.add(club)
+            s.flush()
+            club_id = club.id
+        processes = start_workers(settings, 1)
+        waits = []
+        try:
+            for i in range(jobs + 1):  # the first one warms the worker's job process
+                time.sleep(rng.uniform(0.1, 0.6))  # the worker is idle, somewhere in its wait
+                with factory.begin() as s:
+                    job_id = enqueue(s, club_id=club_id, kind="noop", payload={}).id
+                while True:
+                    with reads() as s:
+                        job = s.get(Job, job_id)
+                        if job.status == "succeeded":
+                            break
+                    time.sleep(0.005)
+                if i:
+                    waits.append((job.started_at - job.created_at).total_seconds())
+        finally:
+            stop_workers(processes, 10)
+            engine.dispose()
+    return waits
+
+
+def run_pickup(workdir: Path, jobs: int) -> None:
+    poll = Settings().worker_poll_s
+    print(f"\n== Pick-up: {jobs} jobs one at a time, one idle worker, worker_poll_s = {poll:g} s ==")
+    print(f"{'database':<11} {'p50 ms':>8} {'p99 ms':>8} {'max ms':>8} {'mean vs a plain poll':>21}")
+    for kind in ("sqlite", "postgresql"):
+        waits = pickup_waits(kind, jobs, workdir)
+        mean = float(np.mean(waits))
+        print(f"{kind:<11} {_pct(waits, 50):8.1f} {_pct(waits, 99):8.1f} {max(waits) * 1000:8.1f} "
+              f"{mean / (poll / 2):20.2f}x", flush=True)
 
 
 def run_queue(workdir: Path, jobs: int) -> None:
@@ -298,11 +348,12 @@ def run_latency(workdir: Path, clients: int, requests_each: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--only", choices=["queue", "upload", "latency"])
+    parser.add_argument("--only", choices=["queue", "upload", "latency", "pickup"])
     parser.add_argument("--jobs", type=int, default=400)
     parser.add_argument("--upload-mb", type=int, default=500)
     parser.add_argument("--clients", type=int, default=50)
     parser.add_argument("--requests", type=int, default=40, help="requests per client")
+    parser.add_argument("--pickups", type=int, default=20, help="jobs of the pick-up test")
     args = parser.parse_args()
     workdir = Path(tempfile.mkdtemp(prefix="jumplab-bench-"))
     print(f"JumpLab service benchmark on {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}")
@@ -313,6 +364,8 @@ def main() -> None:
             run_upload(workdir, args.upload_mb)
         if args.only in (None, "latency"):
             run_latency(workdir, args.clients, args.requests)
+        if args.only in (None, "pickup"):
+            run_pickup(workdir, args.pickups)
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
 
