@@ -121,9 +121,10 @@ def extraction_child(path: str, names, hsv, seeds, queue) -> None:
                "xy": tracks.xy_px, "interpolated": tracks.interpolated, "warnings": tracks.warnings})
 
 
-def tracking_ms_per_frame(path: Path, names, hsv, seeds, frames: int = 300) -> float:
+def tracking_ms_per_frame(path: Path, names, hsv, seeds, frames: int = 300) -> tuple[float, float]:
     """Detect + track only, on frames decoded beforehand (ms per frame, 12 markers): the cost that
-    the extraction adds to decoding."""
+    the extraction adds to decoding, as (wall-clock, CPU time of this thread); the CPU time depends
+    less on what else the shared machine runs."""
     import cv2
 
     from worker.vision.detect import HsvRange
@@ -132,15 +133,16 @@ def tracking_ms_per_frame(path: Path, names, hsv, seeds, frames: int = 300) -> f
     specs = [MarkerSpec(n, HsvRange.checked(*hsv[n])) for n in names]
     cap = cv2.VideoCapture(str(path))
     images = [cap.read()[1] for _ in range(frames)]
-    best = float("inf")
-    for _ in range(2):
+    wall = cpu = float("inf")
+    for _ in range(3):
         tracker = Tracker(specs, seed_detections(images[0], specs, seeds), images[0].shape)
         out = Detections.empty(frames, len(specs))
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         for row, image in enumerate(images[1:], start=1):
             tracker.step(image, out, row)
-        best = min(best, (time.perf_counter() - t0) / (frames - 1) * 1000)
-    return best
+        wall = min(wall, (time.perf_counter() - t0) / (frames - 1) * 1000)
+        cpu = min(cpu, (time.thread_time() - c0) / (frames - 1) * 1000)
+    return wall, cpu
 
 
 def overlay_fps(path: Path, names, hsv, xy, interpolated, frames: int) -> tuple[float, str]:
@@ -191,9 +193,9 @@ def main() -> None:
               f"load {os.getloadavg()[0]:.1f}")
         ratios.append(fps / plain)
     print(f"ratio over {len(ratios)} runs: {min(ratios):.2f} to {max(ratios):.2f} (goal >= 0.8)")
-    ms = tracking_ms_per_frame(path, names, hsv, seeds)
-    print(f"detect + track alone (frames decoded beforehand): {ms:.2f} ms per frame = {1000 / ms:.0f} frames/s; "
-          f"decoding: {1000 / plain:.2f} ms per frame")
+    ms, cpu_ms = tracking_ms_per_frame(path, names, hsv, seeds)
+    print(f"detect + track alone (frames decoded beforehand): {ms:.2f} ms per frame = {1000 / ms:.0f} frames/s "
+          f"({cpu_ms:.2f} ms CPU time); decoding: {1000 / plain:.2f} ms per frame")
     print(f"extracting process memory: {result['start_rss']:.0f} MiB before, peak {result['peak_rss']:.0f} MiB "
           f"while extracting (+{result['peak_rss'] - result['start_rss']:.0f} MiB)")
     print("  RSS (peak so far) by frames done: "
