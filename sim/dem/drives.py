@@ -9,8 +9,10 @@ proximal one; it is 0 for every joint but the ankle when standing upright (see
 * :class:`TorqueDrive`: torque samples per joint (N m on the child), linear in between, zero
   outside the sampled interval (the muscle stops).
 * :class:`AngleTracking`: PD control towards target joint-angle curves,
-  ``τ = kp (φ* − φ) + kd (φ̇* − φ̇)``, targets held outside their interval.  Gains default to a
-  natural frequency and damping ratio for the inertias about the joint.
+  ``τ = c(t) [kp (φ* − φ) + kd (φ̇* − φ̇)]``, targets held outside their interval.  Gains default
+  to a natural frequency and damping ratio for the inertias about the joint; the optional factor
+  c(t) per joint (``gain_scale``, 1 without one) makes a joint's tracking softer or stiffer for a
+  while.
 * joint range limits: stiff one-sided torsional springs (:func:`anatomical_limits`).
 """
 from __future__ import annotations
@@ -89,6 +91,12 @@ class AngleTracking:
     ``kd = 2 ζ √(kp I₂)`` with I₂ the two adjacent segments' reduced inertia about it
     (:func:`pair_inertia_about_joints`: ζ is the damping ratio of the joint's fastest swing, as
     in flight; the heavy side in stance is less damped, which keeps the time step long).
+
+    gain_scale: optional ``{joint: (t, factor)}``, a factor (≥ 0) on both of the joint's gains
+    sampled at its own times ``t`` (s), linear in between and held outside (like the targets):
+    e.g. ``(t0, t1, t2, t3), (1, 0.1, 0.1, 1)`` tracks the joint ten times softer from t1 to t2.
+    Scaling kp and kd alike scales the natural frequency and the damping ratio by √factor.  A
+    factor above 1 shortens the stable time step accordingly.
     """
 
     t: np.ndarray
@@ -96,9 +104,11 @@ class AngleTracking:
     natural_hz: float = 8.0
     damping_ratio: float = 1.0
     gains: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    gain_scale: Mapping[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
 
     def __init__(self, t, angles: Mapping[str, Sequence[float]], *, natural_hz: float = 8.0,
-                 damping_ratio: float = 1.0, gains: Mapping[str, tuple[float, float]] | None = None):
+                 damping_ratio: float = 1.0, gains: Mapping[str, tuple[float, float]] | None = None,
+                 gain_scale: Mapping[str, tuple[Sequence[float], Sequence[float]]] | None = None):
         t, v = _samples("AngleTracking", t, angles)
         if not (0 < natural_hz < 1000):
             raise ValueError(f"AngleTracking: natural_hz must be in (0, 1000), got {natural_hz}")
@@ -107,11 +117,26 @@ class AngleTracking:
         for j, g in (gains or {}).items():
             if len(g) != 2 or not all(math.isfinite(x) and x >= 0 for x in g):
                 raise ValueError(f"AngleTracking: gains[{j!r}] must be (kp, kd) >= 0, got {g}")
+        profiles = {}
+        for j, prof in (gain_scale or {}).items():
+            if j not in v:
+                raise ValueError(f"AngleTracking: gain_scale[{j!r}] is for a joint this tracking does not "
+                                 f"track; tracked: {sorted(v)}")
+            try:
+                pt, pf = prof
+            except (TypeError, ValueError):
+                raise ValueError(f"AngleTracking: gain_scale[{j!r}] must be (times, factors)") from None
+            pt, checked = _samples(f"AngleTracking gain_scale[{j!r}]", pt, {j: pf})
+            pf = checked[j]
+            if np.any(pf < 0):
+                raise ValueError(f"AngleTracking: gain_scale[{j!r}] factors must be >= 0, got {pf.min()}")
+            profiles[j] = (pt, pf)
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "angles", v)
         object.__setattr__(self, "natural_hz", float(natural_hz))
         object.__setattr__(self, "damping_ratio", float(damping_ratio))
         object.__setattr__(self, "gains", dict(gains or {}))
+        object.__setattr__(self, "gain_scale", profiles)
 
     @classmethod
     def hold(cls, body: Body, segment_angles: Sequence[float], **kw) -> "AngleTracking":
@@ -263,7 +288,8 @@ def limit_arrays(body: Body, limits: Mapping[str, tuple[float, float]] | str | N
 
 
 def drive_arrays(body: Body, drives: Sequence[TorqueDrive | AngleTracking]) -> dict[str, np.ndarray]:
-    """Kernel arrays of torque samples and tracking targets from any number of drives.
+    """Kernel arrays of torque samples, tracking targets and tracking-gain factors from any number
+    of drives (the factor profiles on the union of their times; 1 for a joint without one).
 
     Several torque drives add up (on the union of their sample times, each zero outside its own
     interval); a joint may be tracked by one :class:`AngleTracking` only.
@@ -313,4 +339,13 @@ def drive_arrays(body: Body, drives: Sequence[TorqueDrive | AngleTracking]) -> d
                     gains[i] = (kp, 2 * d.damping_ratio * math.sqrt(kp * pair[i]))
     else:
         ta, target, rate = np.zeros(0), np.zeros((0, m)), np.zeros((0, m))
-    return dict(torque_t=tt, torque=tq, target_t=ta, target=target, target_rate=rate, gains=gains)
+    profiles = {j: p for d in tracks for j, p in d.gain_scale.items()}
+    if profiles:
+        gt = np.unique(np.concatenate([p[0] for p in profiles.values()]))
+        scale = np.ones((gt.size, m))
+        for j, (pt, pf) in profiles.items():
+            scale[:, index[j]] = np.interp(gt, pt, pf)
+    else:
+        gt, scale = np.zeros(0), np.ones((0, m))
+    return dict(torque_t=tt, torque=tq, target_t=ta, target=target, target_rate=rate, gains=gains,
+                gain_t=gt, gain_scale=scale)

@@ -24,6 +24,9 @@ Layout of the arrays (n segments, m joints, q ground-contact points):
 ``target_t (L,)``, ``target (L, m)``, ``target_rate (L, m)``, ``gains (m, 2)``
     PD tracking of joint angles: target φ (rad) and its rate (rad/s), held outside the sampled
     interval; gains kp (N m/rad) and kd (N m s/rad).
+``gain_t (P,)``, ``gain_scale (P, m)``
+    a factor on both tracking gains of each joint over time, linear in between and held outside
+    the sampled interval (1 for a joint without a profile; ``P = 0``: every factor 1).
 ``contact_seg (q,)`` int64, ``contact_r (q, 2)``, ``ground (6,)``
     contact points (segment, position in its frame relative to its CoM, m) and the ground:
     height (m), normal stiffness (N/m) and damping (N s/m), tangential stiffness and damping,
@@ -121,7 +124,7 @@ def _record(k, t, pos, th, vel, om, joint_force, joint_moment, contact_force,
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
 def _advance(step0, n_steps, every, final, t0, dt, scheme, gravity, max_gap,
              mass, inertia, joint_seg, joint_r, joint_kb, limits,
-             torque_t, torque, target_t, target, target_rate, gains,
+             torque_t, torque, target_t, target, target_rate, gains, gain_t, gain_scale,
              contact_seg, contact_r, ground,
              pos, th, vel, om, spring, gap, friction, contact_flag,
              out_t, out_pos, out_th, out_vel, out_om, out_jf, out_jm, out_cf,
@@ -149,11 +152,12 @@ def _advance(step0, n_steps, every, final, t0, dt, scheme, gravity, max_gap,
     contact_force = np.zeros((q, 2))
     cos_th = np.zeros(n)
     sin_th = np.zeros(n)
-    hints = np.zeros(2, dtype=np.int64)
+    hints = np.zeros(3, dtype=np.int64)
     com = np.zeros(4)
     status = np.zeros(3, dtype=np.int64)
     nt = torque_t.shape[0]
     na = target_t.shape[0]
+    ng = gain_t.shape[0]
     max_gap2 = max_gap * max_gap
     spring_kept = spring.copy()  # the final state's loads are evaluated without advancing these
     gap_kept = gap.copy()
@@ -183,8 +187,10 @@ def _advance(step0, n_steps, every, final, t0, dt, scheme, gravity, max_gap,
         # muscle torques and tracking targets at time t: one bracket for all joints
         it, wt = _bracket(torque_t, t, hints[0])
         ia, wa = _bracket(target_t, t, hints[1])
+        ig, wg = _bracket(gain_t, t, hints[2])
         hints[0] = it
         hints[1] = ia
+        hints[2] = ig
         for j in range(m):
             p = joint_seg[j, 0]
             c = joint_seg[j, 1]
@@ -272,7 +278,18 @@ def _advance(step0, n_steps, every, final, t0, dt, scheme, gravity, max_gap,
                     else:
                         ref = (1.0 - wa) * target[ia, j] + wa * target[ia + 1, j]
                         refd = (1.0 - wa) * target_rate[ia, j] + wa * target_rate[ia + 1, j]
-                    tau += gains[j, 0] * (ref - phi) + gains[j, 1] * (refd - phid)
+                    kp = gains[j, 0]
+                    kd = gains[j, 1]
+                    if ng > 0:  # s0 + w (s1 - s0): exactly 1 where both samples are 1
+                        if ig < 0:
+                            scale = gain_scale[0, j]
+                        elif ig >= ng - 1:
+                            scale = gain_scale[ng - 1, j]
+                        else:
+                            scale = gain_scale[ig, j] + wg * (gain_scale[ig + 1, j] - gain_scale[ig, j])
+                        kp *= scale
+                        kd *= scale
+                    tau += kp * (ref - phi) + kd * (refd - phid)
                 if phi > limits[j, 1]:
                     lim = -limits[j, 2] * (phi - limits[j, 1]) - limits[j, 3] * phid
                     if lim < 0.0:

@@ -48,6 +48,8 @@ class DemModel:
     target: np.ndarray
     target_rate: np.ndarray
     gains: np.ndarray
+    gain_t: np.ndarray
+    gain_scale: np.ndarray
     contact_seg: np.ndarray
     contact_r: np.ndarray
     ground: np.ndarray
@@ -57,12 +59,14 @@ class DemModel:
         """The model arrays in the kernels' argument order (after the scalars)."""
         return (self.mass, self.inertia, self.joint_seg, self.joint_r, self.joint_kb, self.limits,
                 self.torque_t, self.torque, self.target_t, self.target, self.target_rate, self.gains,
-                self.contact_seg, self.contact_r, self.ground)
+                self.gain_t, self.gain_scale, self.contact_seg, self.contact_r, self.ground)
 
     def stability_limit_s(self) -> float:
-        """The largest stable time step (s), see :func:`sim.dem.stiffness.stability_limit_s`."""
+        """The largest stable time step (s), see :func:`sim.dem.stiffness.stability_limit_s`;
+        each joint's tracking gains at their largest factor over time."""
+        gains = self.gains if self.gain_t.size == 0 else self.gains * self.gain_scale.max(axis=0)[:, None]
         return stiffness.stability_limit_s(self.mass, self.inertia, self.joint_seg, self.joint_r,
-                                 self.joint_kb, self.limits, self.gains, self.contact_seg,
+                                 self.joint_kb, self.limits, gains, self.contact_seg,
                                  self.contact_r, self.ground)
 
 
@@ -135,6 +139,7 @@ def build_model(body: Body, state: State, *, drive=None, ground: Ground | None =
     for key in ("torque", "target", "target_rate", "gains"):
         d[key] = np.hstack([d[key], np.zeros((d[key].shape[0], pad))]) if key != "gains" else \
             np.vstack([d[key], np.zeros((pad, 2))])
+    d["gain_scale"] = np.hstack([d["gain_scale"], np.ones((d["gain_scale"].shape[0], pad))])
     if ground is None:
         points: list[tuple[str, str]] = []
         ground_arr = np.zeros(6)
@@ -150,5 +155,5 @@ def build_model(body: Body, state: State, *, drive=None, ground: Ground | None =
                     np.ascontiguousarray(inertia, float), seg, r, kb, limits,
                     d["torque_t"], np.ascontiguousarray(d["torque"]), d["target_t"],
                     np.ascontiguousarray(d["target"]), np.ascontiguousarray(d["target_rate"]),
-                    np.ascontiguousarray(d["gains"]), cseg, cr, ground_arr, float(gravity_m_s2))
+                    np.ascontiguousarray(d["gains"]), d["gain_t"], np.ascontiguousarray(d["gain_scale"]), cseg, cr, ground_arr, float(gravity_m_s2))
 

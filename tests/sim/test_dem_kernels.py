@@ -60,7 +60,10 @@ def reference_step(m, st, t, dt, scheme):
     refd = np.array([np.interp(t, m.target_t, m.target_rate[:, j]) for j in range(len(p))])
     phi = th[c] - th[pp]
     phid = om[c] - om[pp]
-    tau += m.gains[:, 0] * (ref - phi) + m.gains[:, 1] * (refd - phid)
+    # tracking-gain factors: linear between their samples, held outside, 1 without a profile
+    scale = np.array([np.interp(t, m.gain_t, m.gain_scale[:, j]) if m.gain_t.size else 1.0
+                      for j in range(len(p))])
+    tau += scale * (m.gains[:, 0] * (ref - phi) + m.gains[:, 1] * (refd - phid))
     lo, hi, kl, bl = m.limits.T
     above, below = phi > hi, phi < lo
     tau[above] += np.minimum(-kl[above] * (phi - hi)[above] - bl[above] * phid[above], 0.0)
@@ -91,7 +94,9 @@ def reference_step(m, st, t, dt, scheme):
             dict(jf=f, jm=tau, cf=cf))
 
 
-def random_case(seed):
+def random_case(seed, gain_profiles=False):
+    """A random segments12 state, drive, ground and pin; with ``gain_profiles`` some tracked joints'
+    gains vary over time (random factor samples, some times outside the targets' interval)."""
     rng = np.random.default_rng(seed)
     body = build_body("segments12", mass_kg=rng.uniform(50, 90), height_m=rng.uniform(1.5, 1.95),
                       sex="female" if seed % 2 else "male")
@@ -100,7 +105,13 @@ def random_case(seed):
                           com_velocity=rng.uniform(-3, 3, 2))
     t = np.sort(rng.uniform(0, 1, 7))
     torques = TorqueDrive(t, {j: rng.uniform(-200, 200, t.size) for j in body.joint_names})
-    tracked = AngleTracking(t, {j: rng.uniform(-2, 2, t.size) for j in body.joint_names[::2]})
+    profiles = {}
+    if gain_profiles:
+        for j in body.joint_names[::2][:4]:
+            tg = np.sort(rng.uniform(-0.2, 1.2, rng.integers(1, 6)))
+            profiles[j] = (tg, rng.uniform(0, 3, tg.size))
+    tracked = AngleTracking(t, {j: rng.uniform(-2, 2, t.size) for j in body.joint_names[::2]},
+                            gain_scale=profiles)
     limits = {j: tuple(sorted(rng.uniform(-1.5, 1.5, 2))) for j in body.joint_names}
     model = build_model(body, state, drive=[torques, tracked], ground=Ground(friction=0.5),
                         joint_limits=limits, pins=[Pin("head", "head")])
@@ -142,6 +153,50 @@ def test_jitted_step_matches_the_numpy_reference(seed, scheme):
             np.testing.assert_allclose(got_loads[key], loads[key], rtol=1e-10, atol=1e-9, err_msg=key)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_jitted_step_with_tracking_gain_profiles_matches_the_numpy_reference(seed):
+    m, st, t = random_case(seed, gain_profiles=True)
+    assert m.gain_t.size > 0 and (m.gain_scale != 1.0).any()
+    dt = 2e-5
+    for t_at in (t, float(m.gain_t[0]) - 0.1, float(m.gain_t[-1]) + 0.1):  # inside and held either side
+        want, loads = reference_step(m, st, t_at, dt, kernels.SCHEME_CORRECTED)
+        for advance in (kernels._advance, kernels._advance.py_func):
+            got, got_loads = kernel_step(advance, m, st, t_at, dt, kernels.SCHEME_CORRECTED)
+            for key in want:
+                np.testing.assert_allclose(got[key], want[key], rtol=1e-10, atol=1e-12, err_msg=key)
+            np.testing.assert_allclose(got_loads["jm"], loads["jm"], rtol=1e-10, atol=1e-9)
+
+
+def test_tracking_gain_factor_of_one_changes_nothing_bit_for_bit():
+    """A profile of factor 1 gives exactly the run without one (the factor is s0 + w (s1 - s0))."""
+    from sim.dem.integrate import run
+
+    body = build_body("hominoid6", mass_kg=62.0, height_m=1.70, sex="female")
+    state = initial_state(body, {"shank": 1.2, "thigh": 2.2, "trunk": 1.3}, clearance_m=0.0)
+    t = [0.0, 0.1, 0.2]
+    targets = {j: [0.0, 0.3, 0.1] for j in ("knee", "hip")}
+    plain = AngleTracking(t, targets)
+    ones = AngleTracking(t, targets, gain_scale={"knee": ([0.02, 0.07, 0.13], [1.0, 1.0, 1.0])})
+    runs = [run(build_model(body, state, drive=d, ground=Ground()), state, duration_s=0.2,
+                output_hz=500.0, dt_s=None, scheme="corrected") for d in (plain, ones)]
+    assert np.array_equal(runs[0].angles, runs[1].angles)
+    assert np.array_equal(runs[0].joint_moments, runs[1].joint_moments)
+
+
+def test_a_gain_factor_above_one_shortens_the_stable_step_as_stiffer_gains_do():
+    body = build_body("hominoid6", mass_kg=62.0, height_m=1.70, sex="female")
+    state = initial_state(body)
+    hold = AngleTracking.hold(body, state.angles, natural_hz=60.0)
+    gains = dict(zip(body.joint_names, build_model(body, state, drive=hold).gains))
+    stiffer = AngleTracking.hold(body, state.angles, natural_hz=60.0,
+                                 gains={j: tuple(9.0 * gains[j]) for j in body.joint_names})
+    profiled = AngleTracking.hold(body, state.angles, natural_hz=60.0,
+                                  gain_scale={j: ([0.0, 0.1, 0.2], [1.0, 9.0, 1.0]) for j in body.joint_names})
+    limits = [build_model(body, state, drive=d).stability_limit_s() for d in (hold, stiffer, profiled)]
+    assert limits[1] < limits[0]
+    assert limits[2] == pytest.approx(limits[1], rel=1e-12)
+
+
 def test_an_exploding_state_is_reported_with_its_step_and_joint():
     m, st, t = random_case(0)
     st["pos"][3] += 1.0  # a segment torn 1 m out of its joints
@@ -155,3 +210,15 @@ def test_an_exploding_state_is_reported_with_its_step_and_joint():
                               np.zeros(1, dtype=np.int64))
     assert status[0] == kernels.STATUS_JOINT_GAP and status[1] == 7
     assert 3 in m.joint_seg[status[2]]
+
+
+def test_bad_gain_profiles_are_refused_with_the_joint_named():
+    t, targets = [0.0, 0.1], {"knee": [0.0, 0.2]}
+    with pytest.raises(ValueError, match=r"gain_scale\['hip'\].*does not track"):
+        AngleTracking(t, targets, gain_scale={"hip": ([0.0], [1.0])})
+    with pytest.raises(ValueError, match=r"gain_scale\['knee'\] factors must be >= 0"):
+        AngleTracking(t, targets, gain_scale={"knee": ([0.0, 0.1], [1.0, -0.5])})
+    with pytest.raises(ValueError, match=r"gain_scale\['knee'\].*strictly increasing"):
+        AngleTracking(t, targets, gain_scale={"knee": ([0.1, 0.0], [1.0, 0.5])})
+    with pytest.raises(ValueError, match=r"gain_scale\['knee'\] must be \(times, factors\)"):
+        AngleTracking(t, targets, gain_scale={"knee": 0.5})
