@@ -9,7 +9,22 @@ setup is returned, the very same objects, so that the run is the baseline bit fo
   a segment turned by δ.  The support foot stays put: what turns is the part of the body beyond the
   joint (or segment), seen from the support foot, and the tracked target of that joint is offset
   by δ throughout.
-* ``thrust_scale`` {joint: k}: the joint's muscle moment × k.
+* ``thrust_scale`` {joint: k}: a coach's "more thrust": more muscle moment in the push, with the
+  posture programme no longer forcing the old angle path.  During the take-off contact the
+  joint's extensor moment (the part of its net moment that extends it, :data:`EXTENSOR_SIGN`;
+  its flexor part and everything outside the contact stay) is × k, and over the same window the
+  support leg's hip, knee and ankle tracking is softened from the baseline's frequency to
+  :data:`THRUST_TRACKING_HZ` (both gains × (2 Hz / f)², in full from |k − 1| ≥
+  :data:`THRUST_SOFTENING_SPAN`, in proportion below), stiffening back over
+  :data:`THRUST_TRACKING_RESTORE_S` after it.  Softening the whole leg, not the joint alone: with
+  the foot on the floor the three joints form a closed chain, and a knee that extends faster
+  cannot do so while the hip and ankle are held on their old time course (with the knee alone
+  softened, the stiff hip and ankle tracking cancels the extra moment through the chain and the
+  take-off velocity moves by millimetres per second, often the wrong way).  The other joints keep
+  their feed-forward moments and time course: where the joint extends to the end of its range
+  before they have done their push (hominoid6 skating jump, knee), more thrust ends the push early
+  and lowers the take-off velocity, as in Bobbert & van Soest (1994), where strengthening a muscle
+  without retuning its activation lowers the jump.
 * ``takeoff_duration_scale`` k: the drive of the take-off contact stretched in time by k (what
   followed the take-off comes (k − 1)·T later).
 * ``timing_shift_s`` {joint: s}: the joint's moment and target curve s later.
@@ -112,9 +127,54 @@ def _time_map(t: np.ndarray, t0: float, t1: float, scale: float) -> np.ndarray:
     return out
 
 
-def _tracking_like(base: AngleTracking, t: np.ndarray, angles: Mapping[str, np.ndarray]) -> AngleTracking:
+def _tracking_like(base: AngleTracking, t: np.ndarray, angles: Mapping[str, np.ndarray],
+                   gain_scale: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None) -> AngleTracking:
     return AngleTracking(t, angles, natural_hz=base.natural_hz, damping_ratio=base.damping_ratio,
-                         gains=base.gains)
+                         gains=base.gains, gain_scale=base.gain_scale if gain_scale is None else gain_scale)
+
+
+#: Sign of the moment (on the distal segment) that extends each joint in the push: knee extension
+#: opens φ (+), hip extension and ankle plantar flexion close it (−); for the arms the forward and
+#: upward swing (shoulder flexion, +) and the elbow's extension (−).
+EXTENSOR_SIGN = {"hip": -1.0, "knee": 1.0, "ankle": -1.0, "shoulder": 1.0, "elbow": -1.0, "neck": -1.0}
+#: The joints of the support leg, whose tracking a thrust variation softens.
+LEG_JOINTS = ("hip", "knee", "ankle")
+#: While thrust is varied, the support leg's tracking over the take-off contact runs at this
+#: natural frequency (Hz) instead of the baseline's: soft enough that the posture programme no
+#: longer forces the old angle path, firm enough to keep the leg on its course.
+THRUST_TRACKING_HZ = 2.0
+#: The softening grows with the change of thrust, in full from this far from neutral (|k − 1|), so
+#: that a thrust close to neutral gives a jump close to the baseline.
+THRUST_SOFTENING_SPAN = 0.1
+#: After the take-off contact the softened tracking stiffens back over this long (s).
+THRUST_TRACKING_RESTORE_S = 0.05
+
+
+def _more_thrust(torque: TorqueDrive, tracking: AngleTracking, factors: Mapping[str, float],
+                 window: tuple[float, float], stance: str) -> tuple[TorqueDrive, AngleTracking]:
+    """Each named joint's extensor moment × its factor during the take-off contact ``window`` (s),
+    and the support leg's tracking softened over the same window (module docstring).  A source
+    without a take-off contact (an empty window) has no push to change: the drive stays as it is."""
+    t0, t1 = window
+    if not t1 > t0:  # the source shows no take-off contact: no push to change
+        return torque, tracking
+    edges = [t0, np.nextafter(t0, -np.inf), t1, np.nextafter(t1, np.inf)]
+    tt = np.unique(np.concatenate([torque.t, [e for e in edges if torque.t[0] <= e <= torque.t[-1]]]))
+    inside = (tt >= t0) & (tt <= t1)
+    torques = {}
+    for j, v in torque.torques.items():
+        w = np.interp(tt, torque.t, v)
+        if j in factors:
+            sign = EXTENSOR_SIGN[j.removesuffix("_far")]
+            w = np.where(inside & (sign * w > 0.0), w * factors[j], w)
+        torques[j] = w
+    change = min(1.0, max(abs(k - 1.0) for k in factors.values()) / THRUST_SOFTENING_SPAN)
+    soft = 1.0 - change * (1.0 - min(1.0, (THRUST_TRACKING_HZ / tracking.natural_hz) ** 2))
+    ramp = min(1e-3, 0.5 * (t1 - t0))
+    profile = (np.array([t0, t0 + ramp, t1, t1 + THRUST_TRACKING_RESTORE_S]), np.array([1.0, soft, soft, 1.0]))
+    gain_scale = dict(tracking.gain_scale)
+    gain_scale.update({j + stance: profile for j in LEG_JOINTS if j + stance in tracking.angles})
+    return TorqueDrive(tt, torques), _tracking_like(tracking, tracking.t, tracking.angles, gain_scale)
 
 
 def _shift_targets(tracking: AngleTracking, shifts: Mapping[str, float]) -> AngleTracking:
@@ -170,11 +230,13 @@ def varied_setup(baseline: Baseline, variations: Mapping[str, Any]) -> Setup:
         vel[:, 0] += (variations["approach_speed_scale"] - 1.0) * vx
         state = replace(state, velocities=vel)
     if "thrust_scale" in variations and torque is not None:
-        torque = torque.scaled(variations["thrust_scale"])
+        torque, tracking = _more_thrust(torque, tracking, variations["thrust_scale"], baseline.takeoff_s,
+                                        baseline.stance)
     if "takeoff_duration_scale" in variations:
         t0, t1 = baseline.takeoff_s
         k = variations["takeoff_duration_scale"]
-        tracking = _tracking_like(tracking, _time_map(tracking.t, t0, t1, k), tracking.angles)
+        tracking = _tracking_like(tracking, _time_map(tracking.t, t0, t1, k), tracking.angles,
+                                  {j: (_time_map(pt, t0, t1, k), pf) for j, (pt, pf) in tracking.gain_scale.items()})
         if torque is not None:
             torque = TorqueDrive(_time_map(torque.t, t0, t1, k), torque.torques)
     if "timing_shift_s" in variations:

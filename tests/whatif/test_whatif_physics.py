@@ -75,18 +75,22 @@ def test_more_approach_speed_jumps_further(case, body):
     assert d[0] < run.metrics["horizontal_distance_m"] < d[1]
 
 
-#: Known open (see the what-if report): on these templates the knee's net moment is not what drives
-#: the take-off (the hip and ankle programmes and the compliant foot contact share it), so scaling
-#: it moves the take-off velocity by millimetres per second, in the wrong direction.
-KNEE_THRUST_OPEN = pytest.mark.xfail(strict=True, reason="more knee moment does not yet raise the take-off "
-                                                         "velocity on this template and model")
+#: Known open, for a physical reason (sim.whatif.apply, thrust_scale): on hominoid6's skating jump
+#: the knee extends to the end of its range (+5° past standing) before the hip and ankle have done
+#: their push.  With the knee's extensor moment × 1.1 the CoM rises faster until 0.12 s, then the
+#: knee reaches +3° at 0.13 s (baseline: 0.15 s) with the hip 2-5° short of its baseline path, the
+#: ground force fades 10-20 ms early and the take-off is at 2.51 m/s instead of 2.57 (× 0.9: 2.52,
+#: the push lasting longer).  A stronger muscle on an unchanged programme jumps lower (Bobbert & van
+#: Soest 1994); the programme would have to be retimed.
+KNEE_RANGE_RUNS_OUT = pytest.mark.xfail(strict=True, reason="hominoid6 skating: the knee reaches the end of its "
+                                                            "range before the hip and ankle finish the push")
 
 
 @pytest.mark.parametrize("model, template", [
     ("hominoid6", "long_jump"),
-    pytest.param("hominoid6", "skating_jump", marks=KNEE_THRUST_OPEN),
-    pytest.param("segments12", "long_jump", marks=KNEE_THRUST_OPEN),
-    pytest.param("segments12", "skating_jump", marks=KNEE_THRUST_OPEN)])
+    pytest.param("hominoid6", "skating_jump", marks=KNEE_RANGE_RUNS_OUT),
+    ("segments12", "long_jump"),
+    ("segments12", "skating_jump")])
 def test_more_knee_extensor_thrust_gives_more_vertical_takeoff_velocity(model, template, films):
     b, baseline, _ = films[model, template]
     run = simulate(baseline.setup, duration_s=0.5, output_hz=RATE)
