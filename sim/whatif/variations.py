@@ -12,7 +12,8 @@ Names and units are the API contract's (``variations`` of ``POST /api/v1/simulat
 name                            meaning                                      neutral    bounds
 ==============================  ===========================================  =========  ==========
 ``approach_speed_scale``        × horizontal CoM velocity at the start       1          0.5 … 1.5
-``thrust_scale``                {joint: ×} the joint's muscle moment         1          0 … 1.5
+``thrust_scale``                {joint: ×} the joint's extensor moment in    1          0 … 1.5
+                                the take-off contact (:mod:`.apply`)
 ``takeoff_posture_deg``         {joint or segment: °} offset of the pose     0          -30 … 30
 ``takeoff_duration_scale``      × duration of the take-off drive             1          0.5 … 1.5
 ``timing_shift_s``              {joint: s} the joint's drive later (+)       0          -0.1 … 0.1

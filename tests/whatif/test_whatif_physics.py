@@ -81,7 +81,8 @@ def test_more_approach_speed_jumps_further(case, body):
 #: knee reaches +3° at 0.13 s (baseline: 0.15 s) with the hip 2-5° short of its baseline path, the
 #: ground force fades 10-20 ms early and the take-off is at 2.51 m/s instead of 2.57 (× 0.9: 2.52,
 #: the push lasting longer).  A stronger muscle on an unchanged programme jumps lower (Bobbert & van
-#: Soest 1994); the programme would have to be retimed.
+#: Soest 1994); the programme would have to be retimed.  More ankle thrust (× 1.1) ends the same
+#: way: the softened knee reaches +2° at 0.14 s (baseline 0.15 s), take-off at 2.55 m/s.
 KNEE_RANGE_RUNS_OUT = pytest.mark.xfail(strict=True, reason="hominoid6 skating: the knee reaches the end of its "
                                                             "range before the hip and ankle finish the push")
 
@@ -95,6 +96,19 @@ def test_more_knee_extensor_thrust_gives_more_vertical_takeoff_velocity(model, t
     b, baseline, _ = films[model, template]
     run = simulate(baseline.setup, duration_s=0.5, output_hz=RATE)
     vy = [vary(b, baseline, duration_s=0.5, thrust_scale={"knee": k}).metrics["takeoff_velocity_y_m_s"]
+          for k in (0.9, 1.1)]
+    assert vy[0] < run.metrics["takeoff_velocity_y_m_s"] < vy[1]
+
+
+@pytest.mark.parametrize("model, template", [
+    ("hominoid6", "long_jump"),
+    pytest.param("hominoid6", "skating_jump", marks=KNEE_RANGE_RUNS_OUT),  # ankle × 1.1: 2.55 m/s, base 2.57
+    ("segments12", "long_jump"),
+    ("segments12", "skating_jump")])
+def test_more_ankle_plantar_flexor_thrust_gives_more_vertical_takeoff_velocity(model, template, films):
+    b, baseline, _ = films[model, template]
+    run = simulate(baseline.setup, duration_s=0.5, output_hz=RATE)
+    vy = [vary(b, baseline, duration_s=0.5, thrust_scale={"ankle": k}).metrics["takeoff_velocity_y_m_s"]
           for k in (0.9, 1.1)]
     assert vy[0] < run.metrics["takeoff_velocity_y_m_s"] < vy[1]
 
