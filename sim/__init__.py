@@ -3,17 +3,31 @@
 The simulator's public API (see :mod:`sim.simulation`)::
 
     from sim import build_body, initial_state, AngleTracking, TorqueDrive, Ground, simulate
-"""
-from .body import Body, build_body, custom_body, standing_angles
-from .simulation import (
-    AngleTracking, Ground, Pin, SimulationCancelled, SimulationError, SimulationResult, State,
-    TorqueDrive, initial_state, joint_angles, simulate, simulate_batch, stability_limit_s,
-    state_from_markers,
-)
 
-__all__ = [
-    "AngleTracking", "Body", "Ground", "Pin", "SimulationCancelled", "SimulationError",
-    "SimulationResult", "State", "TorqueDrive", "build_body", "custom_body", "initial_state",
-    "joint_angles", "simulate", "simulate_batch", "stability_limit_s", "standing_angles",
-    "state_from_markers",
-]
+The names are loaded on first use (PEP 562), so that importing a light part of the package, such as
+``sim.body`` or ``sim.whatif.variations``, does not compile or load the numba kernels.
+"""
+from importlib import import_module
+
+_HOMES = {
+    "sim.body": ("Body", "build_body", "custom_body", "standing_angles"),
+    "sim.simulation": ("AngleTracking", "Ground", "Pin", "SimulationCancelled", "SimulationError",
+                       "SimulationResult", "State", "TorqueDrive", "initial_state", "joint_angles",
+                       "simulate", "simulate_batch", "stability_limit_s", "state_from_markers"),
+}
+_HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
+
+__all__ = sorted(_HOME_OF)
+
+
+def __getattr__(name: str):
+    """The public name ``name`` from the module that defines it."""
+    if name not in _HOME_OF:
+        raise AttributeError(f"module 'sim' has no attribute {name!r}")
+    value = getattr(import_module(_HOME_OF[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

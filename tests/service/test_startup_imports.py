@@ -1,5 +1,6 @@
 """The API starts light: numba, scipy and matplotlib (about 150 MiB together) load only with the
-first request that needs them (an analysis, a simulation, a comparison), not at start."""
+first request that needs them (an analysis, a simulation, a comparison), not at start, nor when
+the OpenAPI schema is generated."""
 
 from __future__ import annotations
 
@@ -33,8 +34,10 @@ def test_creating_the_app_imports_no_numerics(tmp_path: Path):
     loaded = json.loads(out.stdout.strip().splitlines()[-1])
     assert [m for m in HEAVY if m in loaded["after_app"]] == []
     assert "fastapi" in loaded["after_app"] and "sqlalchemy" in loaded["after_app"]
-    # the schema is still complete: generating it is what finally reads the bounds
+    # the schema is still complete: generating it is what finally reads the bounds, which need
+    # sim's body models but not the jitted simulator
     assert "sim" in loaded["after_schema"]
+    assert [m for m in ("numba", "llvmlite") if m in loaded["after_schema"]] == []
 
 
 def test_openapi_describes_each_variation_with_its_range(client):
