@@ -28,6 +28,17 @@ of segments12):
   trunk's CoM, 40 kg about a metre above the ankle: 20-35 N m, whatever the moment's size (the
   ankle's peak is the smallest of the leg's, so its fraction is the largest).  Asserted there: 12 %
   (the reachable), and 5 % for the noise-free film at 25 Hz.
+  Where the miss comes from (measured at the residual analysis' own 18.8 Hz): the filter alone
+  (noise-free film) leaves hip 4.1, knee 3.8, ankle 1.6 % in hominoid6 and 4.7, 3.9, 1.5 % in
+  segments12 (the push's moments drop by 300-400 N m within 10-15 ms as the knee meets its range
+  limit, above the cut-off); noise on the trunk's markers alone reproduces the whole noisy miss,
+  noise on the leg's or the arm's alone adds nothing.  Tried and measured worse: another global
+  cut-off (14-30 Hz: the knee never below 6.3 %), the trunk's accelerations smoothed further
+  (8-14 Hz: knee 9.6-21 %), the leftover ground force from the whole-body CoM at a lower cut-off
+  or put at the foot's low point without a free moment (the heel carries half the load for most
+  of the push: hip 12 %, knee 10 %), the leftover ground reaction smoothed inside the contact
+  (12-16 Hz: ankle 3.7-4.4 %, but hip and knee bottom-up 8-13 %), and blends of top-down and
+  bottom-up (the knee stays at 5.5 % and above): the errors of the two are the same trunk noise.
 * the neck of segments12: the head's moments are small (peak 16 N m) and the head marker's noise
   on its lever leaves 0.9-1.2 N m (5-7 %): asserted as under 1.5 N m.
 * CoM velocity: 0.4 % RMS of the take-off speed (asserted 1 %).  Take-off velocity: 0.2-0.6 %
