@@ -32,7 +32,7 @@ of segments12):
   (noise-free film) leaves hip 4.1, knee 3.8, ankle 1.6 % in hominoid6 and 4.7, 3.9, 1.5 % in
   segments12 (the push's moments drop by 300-400 N m within 10-15 ms as the knee meets its range
   limit, above the cut-off); noise on the trunk's markers alone reproduces the whole noisy miss,
-  noise on the leg's or the arm's alone adds nothing.  Tried and measured worse: another global
+  noise on the leg's or the arm's alone adds at most 0.8 points.  Tried, and worse: another global
   cut-off (14-30 Hz: the knee never below 6.3 %), the trunk's accelerations smoothed further
   (8-14 Hz: knee 9.6-21 %), the leftover ground force from the whole-body CoM at a lower cut-off
   or put at the foot's low point without a free moment (the heel carries half the load for most
