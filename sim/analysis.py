@@ -28,7 +28,7 @@ from .inverse import ExternalLoad, cross2, ground_reaction_leftover, joint_loads
 from .kinematics import (Kinematics, chain_lengths, length_warnings, marker_reads, measured_lengths,
                          optional_markers, segment_kinematics)
 from .metrics import jump_metrics
-from .phases import Phase, contact_from_feet, contact_from_force, ground_level, jump_phases
+from .phases import Phase, contact_from_feet, contact_from_force, ground_level, jump_phases, runs
 
 G = 9.81
 SURFACES = ("track", "ice")
@@ -41,6 +41,20 @@ MIN_FRAMES = max(min_run_samples(DEFAULT_ORDER), 20)
 #: CoM then 0.07-0.12 m/s slower), with this 1-3 ms late (tests/analysis/test_simulator_round_trip.py).
 #: On ice (a gliding blade) this is the only speed limit.
 FOOT_CONTACT_VERTICAL_SPEED_M_S = 0.5
+#: The body counts as supported where its CoM's acceleration asks the ground for more than this
+#: fraction of body weight upwards, m (a_y + g) (in flight the CoM falls at g; the filtered
+#: acceleration's noise in flight is some 0.1-0.25 BW at 500 Hz with 0.5 mm marker noise).
+SUPPORT_LOAD_FRACTION_BW = 0.3
+#: A supported body stands on its lowest foot, and on any other foot within this height (m) of it,
+#: provided that foot is within :data:`SUPPORT_DEPTH_M` of the ground level: a foot on a compliant
+#: surface (a soft track, a blade cutting into the ice) sinks and slides while loaded, too fast for
+#: the speed limits above, but carries the body all the same.
+SUPPORT_FOOT_SPREAD_M = 0.01
+SUPPORT_DEPTH_M = 0.10
+#: The filtered acceleration is least sure within this many periods of the cut-off frequency of
+#: the record's ends: a support seen only there (a run of it that starts or ends the record and is
+#: shorter) is not believed.
+SUPPORT_EDGE_PERIODS = 0.5
 #: Height scale (m) over which a foot's ground load moves from its lowest point to its others.
 LOW_POINT_SCALE_M = 0.005
 
@@ -514,15 +528,25 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
         ground_y = ground_level({f"{f}.{p}": v for f, d in foot_pts.items() for p, v in d.items()})
     measured_segments = {e.segment for e in measured}
     foot_contact = {}
+    supported = None
+    if not opts.is_custom and not measured:
+        supported = _supported(mass * (kin.body_com_acc[:, 1] + G) / weight, SUPPORT_EDGE_PERIODS * ms.fs / cutoff)
+    lowest = {f: np.min([p[:, 1] for p in pts.values()], axis=0) for f, pts in foot_pts.items()}
+    lowest_all = np.min(list(lowest.values()), axis=0)
     for f, pts in foot_pts.items():
         if f in measured_segments:
             fy = sum(e.force[:, 1] for e in measured if e.segment == f)
             foot_contact[f] = contact_from_force(fy, weight)
         else:
             foot_contact[f] = _foot_contact(pts, kin.point_vel, ground_y, glide=opts.surface == "ice")
+            if supported is not None:
+                foot_contact[f] |= supported & _foot_supports(lowest[f], lowest_all, ground_y)
     contact = np.zeros(n, bool)
     for c in foot_contact.values():
         contact |= c
+    if supported is not None:   # a body held up by some other part of it near the ground (a hand, a knee)
+        body_low = np.nanmin(np.stack([p[:, 1] for p in kin.points.values()], 1), axis=1)
+        contact |= supported & np.nan_to_num(body_low - ground_y < SUPPORT_DEPTH_M, nan=0.0).astype(bool)
     for e in measured:
         if e.segment not in feet:
             contact |= contact_from_force(e.force[:, 1], weight)
@@ -594,6 +618,26 @@ def _foot_contact(points: Mapping[str, np.ndarray], velocities: Mapping[str, np.
         vertical = contact_from_feet(one, v, ground_y, speed_limit_m_s=FOOT_CONTACT_VERTICAL_SPEED_M_S, glide=True)
         out |= vertical if glide else vertical & contact_from_feet(one, v, ground_y)
     return out
+
+
+def _supported(load_bw: np.ndarray, edge_frames: float) -> np.ndarray:
+    """Per frame, whether the body stands on something: the ground load its CoM's acceleration asks
+    for (``load_bw``, body weights) above :data:`SUPPORT_LOAD_FRACTION_BW`, except in runs that
+    start or end the record and are shorter than ``edge_frames`` (:data:`SUPPORT_EDGE_PERIODS`)."""
+    out = np.nan_to_num(load_bw, nan=0.0) > SUPPORT_LOAD_FRACTION_BW
+    for value, i0, i1 in runs(out):
+        if value and (i0 == 0 or i1 == out.size) and i1 - i0 < edge_frames:
+            out[i0:i1] = False
+    return out
+
+
+def _foot_supports(foot_low: np.ndarray, body_low: np.ndarray, ground_y: float) -> np.ndarray:
+    """Per frame, whether a foot whose lowest point is at ``foot_low`` (m) would carry a supported
+    body whose lowest foot point is at ``body_low``: it is (nearly) the lowest foot and near the
+    ground level (:data:`SUPPORT_FOOT_SPREAD_M`, :data:`SUPPORT_DEPTH_M`)."""
+    with np.errstate(invalid="ignore"):
+        out = (foot_low - body_low <= SUPPORT_FOOT_SPREAD_M) & (foot_low - ground_y < SUPPORT_DEPTH_M)
+    return np.nan_to_num(out, nan=0.0).astype(bool)
 
 
 def _leftover_on_feet(body: Body, kin: Kinematics, measured: list[ExternalLoad],

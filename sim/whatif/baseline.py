@@ -5,7 +5,11 @@ From a jump's analysis (contract shape: ``t``, ``com``, ``segments.<s>.angle``,
 start of the take-off contact):
 
 * the **initial state**: segment angles and angular velocities, whole-body CoM position and
-  velocity, assembled with closed joints (:func:`sim.simulation.initial_state`);
+  velocity, assembled with closed joints (:func:`sim.simulation.initial_state`); from a film (an
+  analysis with a filter) the CoM velocity is the one whose run follows the filmed CoM through the
+  take-off best (a filter's velocities are least sure at a record's start, its positions are sure);
+* the **floor**: where the foot meets it at the touch-down (plus what the analysed load at the
+  dated touch-down compresses the compliant contact), not the level the foot sinks to under load;
 * the **joint drive**: the analysis's net joint moments as muscle torques (the skating paper's
   "equivalent centre of mass torques", eq 2), plus PD **tracking** of the filmed joint angles so
   that the body follows the film where the torques alone would drift.
@@ -47,6 +51,12 @@ TEMPLATES = ("long_jump", "skating_jump")
 #: has it: the simulation then builds the contact's forces itself (a start inside the contact would
 #: lose the friction spring's stretch, and the foot would slip until it is rebuilt).
 TOUCHDOWN_LEAD_S = 0.01
+#: A filmed baseline's start velocity is fitted to the filmed CoM from the start to this long (s)
+#: after the take-off, in :data:`FIT_ITERATIONS` Gauss-Newton steps of finite differences
+#: :data:`FIT_STEP_M_S` (m/s).
+FIT_FLIGHT_S = 0.15
+FIT_ITERATIONS = 2
+FIT_STEP_M_S = 0.02
 
 
 class BaselineError(ValueError):
@@ -111,6 +121,28 @@ def _lowest_contact_point(body: Body, angles: np.ndarray, com: np.ndarray) -> fl
     return min(float(v[0, 1]) for k, v in p.items() if k.startswith(("heel", "toe")))
 
 
+def _com_velocity_fitted(setup: Setup, v0: np.ndarray, angles: np.ndarray, omega: np.ndarray, com0: np.ndarray,
+                         t_ref: np.ndarray, com_ref: np.ndarray) -> np.ndarray:
+    """The start CoM velocity (m/s) whose run of ``setup`` follows ``com_ref`` (m) at ``t_ref`` (s)
+    best in least squares: Gauss-Newton steps from ``v0`` with the sensitivity by finite
+    differences (:data:`FIT_STEP_M_S`)."""
+    body = setup.body
+    rate = 1.0 / float(np.median(np.diff(t_ref)))
+
+    def residual(v: np.ndarray) -> np.ndarray:
+        state = initial_state(body, angles, omega, com_position=com0, com_velocity=v, time_s=float(t_ref[0]))
+        run = simulate(Setup(body, state, setup.torque, setup.tracking, setup.ground),
+                       duration_s=float(t_ref[-1] - t_ref[0]) + 1.0 / rate, output_hz=rate)
+        return np.concatenate([np.interp(t_ref, run.t, run.com[:, k]) - com_ref[:, k] for k in range(2)])
+
+    v = np.asarray(v0, float).copy()
+    for _ in range(FIT_ITERATIONS):
+        r = residual(v)
+        jac = np.stack([(residual(v + FIT_STEP_M_S * e) - r) / FIT_STEP_M_S for e in np.eye(2)], 1)
+        v = v + np.linalg.lstsq(jac, -r, rcond=None)[0]
+    return v
+
+
 def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | None = None,
                   surface: str = "track", tracking_hz: float = FILM_TRACKING_HZ, source: str = "jump") -> Baseline:
     """The baseline that starts at ``t_start`` of an analysed jump and is driven by its moments.
@@ -154,6 +186,9 @@ def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | N
     keep = t >= t_start - 1e-12
     i0 = max(0, int(np.argmax(keep)) - 1)          # one sample before the start: no gap in the drive
     phi = joint_angles(body, ang)
+    # the filmed joint angles on the simulator's own branch at the start (a segment angle unwrapped
+    # a turn from its neighbour's would ask the tracking for a full turn of the joint)
+    phi += 2.0 * math.pi * np.round((joint_angles(body, state.angles) - at(phi)) / (2.0 * math.pi))
     moments = {}
     for k, j in enumerate(body.joint_names):
         if j in joints and joints[j].get("moment") is not None:
@@ -171,14 +206,39 @@ def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | N
     # a film that starts in the contact has its foot on the floor: the floor is where the foot is
     # (the estimate from the whole record sits lower by however far a foot sank into a soft surface);
     # a foot that starts below the estimated floor lowers the floor
-    ground_y = lowest if in_contact else min(ground_y, lowest)
+    if in_contact:
+        ground_y = lowest
+    elif takeoff is not None and t_start <= float(takeoff["t_start"]):
+        # a start before the touch-down: the floor is where the foot meets it, not the level it
+        # sinks to under load (the whole record's estimate)
+        # (the contact is dated where the load is already noticeable: the floor sits higher than the
+        # foot then by as much as that load compresses the compliant contact of its first point)
+        t_down = float(takeoff["t_start"])
+        foot = _lowest_contact_point(body, np.array([np.interp(t_down, t, ang[:, k]) for k in range(ang.shape[1])]),
+                                     np.array([np.interp(t_down, t, com[:, k]) for k in range(2)]))
+        fy = (analysis.get("ground_reaction") or {}).get("fy")
+        load = float(np.interp(t_down, t, _filled(t, _series(fy, "the ground reaction")))) if fy else 0.0
+        ground_y = min(lowest, foot + max(load, 0.0) / foot_ground(body, surface).stiffness_n_m)
+    else:
+        ground_y = min(ground_y, lowest)
     ground = foot_ground(body, surface, ground_y)
     stance = stance_suffix(body, at(ang), at(com))
     free = None if "foot_far" not in body.segment_names else ("_far" if stance == "" else "")
     to = (float(takeoff["t_start"]), float(takeoff["t_end"])) if takeoff else (t_start, t_start)
     landing = _phase(analysis, "landing")
     sel = t >= t_start - 1e-12
-    return Baseline(Setup(body, state, torque, tracking, ground), float(t_start), to, stance, free, source,
+    setup = Setup(body, state, torque, tracking, ground)
+    if isinstance((analysis.get("filter") or {}).get("cutoff_hz"), (int, float)):
+        # a film's velocities are least sure where its record starts (the filter's start-up
+        # transient: 0.03-0.06 m/s at 500 Hz), its positions are sure: the start velocity is the one
+        # whose run follows the filmed CoM through the take-off and a little of the flight
+        t_fit = (to[1] if to[1] > t_start else t_start) + FIT_FLIGHT_S
+        fit = (t >= t_start - 1e-12) & (t <= t_fit + 1e-12)
+        if fit.sum() >= 4:
+            v0 = _com_velocity_fitted(setup, at(com_vel), at(ang), at(omega), at(com), t[fit], com[fit])
+            setup = Setup(body, initial_state(body, at(ang), at(omega), com_position=at(com), com_velocity=v0,
+                                              time_s=t_start), torque, tracking, ground)
+    return Baseline(setup, float(t_start), to, stance, free, source,
                     {"t": t[sel], "com": com[sel], "joint_angles": phi[sel]},
                     float(landing["t_start"]) if landing else None)
 

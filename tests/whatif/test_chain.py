@@ -19,10 +19,6 @@ from sim.whatif.posture import result_points
 
 RATE, NOISE_M, RECORD_S = 500.0, 5e-4, 1.0
 ATHLETES = {"hominoid6": Athlete(62.0, 1.70, "female"), "segments12": Athlete(70.0, 1.80, "male")}
-#: Known open: the long-jump template's foot sinks into its compliant contact and slides on touching
-#: down, so the analysis finds too little of the contact and its drive misses most of the take-off.
-LONG_JUMP_OPEN = pytest.mark.xfail(strict=True, reason="the analysis misses the long-jump template's contact")
-
 
 def filmed(model: str, template: str, seed: int):
     """The simulator's jump (truth), its noisy markers' analysis, and the baseline run from it."""
@@ -37,8 +33,8 @@ def filmed(model: str, template: str, seed: int):
                "y_m": (p[:, 1] + rng.normal(0.0, NOISE_M, p.shape[0])).tolist()}
         for name, p in result_points(body, truth.to_contract()).items()}}
     analysis = analyse_markers(markers, a, {"model": model, "surface": spec.surface}).to_contract()
-    # the record starts in the push (blade on the ice, knee bent), and the baseline with it: the
-    # analysis, which finds the contact from the blade's height and speed, dates it some 40 ms late
+    # the record starts at the touch-down, and the baseline with it: inside the filter's start-up
+    # transient, where the film's velocities are least sure (the baseline fits its start velocity)
     baseline = from_analysis(body, analysis, surface=spec.surface, t_start=float(truth.t[0]))
     run = simulate(baseline.setup, duration_s=RECORD_S - baseline.t_start, output_hz=RATE)
     return body, truth, analysis, baseline, run
@@ -57,12 +53,16 @@ def against_truth(body, truth, run, t_end: float) -> tuple[float, float]:
     return float(np.hypot(*(com - true_com).T).max()), max(rms)
 
 
-#: Known open (measured with seed 7: CoM 0.49 m off on hominoid6, 0.35 m on segments12; 2-12 cm
-#: when the floor is put at the blade's start height, depending on the noise): the record starts
-#: in the push, where the filtered kinematics carry the filter's edge transient; the analysis dates
-#: the contact some 40 ms late (the blade sinks into the compliant contact); and a few millimetres
-#: of difference in that sink change the take-off velocity by centimetres per second.
-COM_OPEN = pytest.mark.xfail(strict=True, reason="the CoM path from noisy markers is off by 0.1-0.5 m")
+#: How far (s) the analysis may date the take-off contact's ends from the truth's (its frames of 2 ms;
+#: the filtered acceleration blurs a contact's ends over a few of them).
+CONTACT_DATING_S = 0.015
+
+
+def contact_dating_s(truth, analysis) -> tuple[float, float]:
+    """How much later (s) the analysis dates the take-off contact's start and end than the truth."""
+    takeoff = next(p for p in analysis["phases"] if p["name"] == "takeoff")
+    on = truth.t[truth.contact]
+    return takeoff["t_start"] - float(on[0]), takeoff["t_end"] - truth.metrics["takeoff_time_s"]
 
 
 @pytest.fixture(scope="module", params=["hominoid6", "segments12"])
@@ -80,7 +80,15 @@ def test_joint_angles_from_noisy_markers_follow_the_simulated_jump(skating):
     assert against_truth(body, truth, run, landing)[1] <= 2 * ANGLE_TOLERANCE_DEG
 
 
-@COM_OPEN
+def test_contact_on_the_compliant_ice_dated_from_the_com(skating):
+    """The blade sinks into the compliant contact faster than a foot at rest would move; the CoM's
+    departure from free fall dates the push all the same (measured -10 to +6 ms over four noise
+    seeds: the record starts with the blade resting on the ice unloaded, which counts as contact)."""
+    body, truth, analysis, baseline, run = skating
+    start, end = contact_dating_s(truth, analysis)
+    assert abs(start) <= CONTACT_DATING_S and abs(end) <= CONTACT_DATING_S
+
+
 def test_com_path_from_noisy_markers_follows_the_simulated_jump(skating):
     body, truth, analysis, baseline, run = skating
     rep = reproduction(baseline, run)
@@ -88,10 +96,16 @@ def test_com_path_from_noisy_markers_follows_the_simulated_jump(skating):
     assert against_truth(body, truth, run, truth.metrics["landing_time_s"])[0] <= 2 * COM_TOLERANCE_M
 
 
-@LONG_JUMP_OPEN
 @pytest.mark.parametrize("model", ["hominoid6", "segments12"])
 def test_long_jump_from_noisy_markers_follows_the_simulated_jump(model):
+    """The foot sinks and slides on touching down: the contact is still found (from the CoM), and
+    the baseline follows the analysis and the simulator's own jump (measured 0.5-3.4 cm, 0.2-0.4°
+    over four noise seeds)."""
     body, truth, analysis, baseline, run = filmed(model, "long_jump", seed=7)
+    start, end = contact_dating_s(truth, analysis)
+    assert abs(start) <= CONTACT_DATING_S and abs(end) <= CONTACT_DATING_S
     rep = reproduction(baseline, run)
     assert rep["com_max_error_m"] <= 2 * COM_TOLERANCE_M
     assert rep["worst_joint_angle_rms_deg"] <= 2 * ANGLE_TOLERANCE_DEG
+    com, angle = against_truth(body, truth, run, truth.metrics["landing_time_s"])
+    assert com <= 2 * COM_TOLERANCE_M and angle <= 2 * ANGLE_TOLERANCE_DEG
