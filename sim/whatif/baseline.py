@@ -7,7 +7,8 @@ start of the take-off contact):
 * the **initial state**: segment angles and angular velocities, whole-body CoM position and
   velocity, assembled with closed joints (:func:`sim.simulation.initial_state`); from a film (an
   analysis with a filter) the CoM velocity is the one whose run follows the filmed CoM through the
-  take-off best (a filter's velocities are least sure at a record's start, its positions are sure);
+  take-off and the flight's start best (a filter's velocities are least sure at a record's start,
+  its positions are sure, and its filtered moments blunt the push);
 * the **floor**: where the foot meets it at the touch-down (plus what the analysed load at the
   dated touch-down compresses the compliant contact), not the level the foot sinks to under load;
 * the **joint drive**: the analysis's net joint moments as muscle torques (the skating paper's
@@ -54,9 +55,14 @@ TOUCHDOWN_LEAD_S = 0.01
 #: A filmed baseline's start velocity is fitted to the filmed CoM from the start to this long (s)
 #: after the take-off, in :data:`FIT_ITERATIONS` Gauss-Newton steps of finite differences
 #: :data:`FIT_STEP_M_S` (m/s).
-FIT_FLIGHT_S = 0.15
+FIT_FLIGHT_S = 0.3
 FIT_ITERATIONS = 2
 FIT_STEP_M_S = 0.02
+#: The fit moves the start velocity at most this far (m/s) from the film's: the filter's start-up
+#: transient puts it up to 0.17 m/s off at 500 Hz with 0.5 mm noise; a fit that asks for more is
+#: making up for a wrong model (a skating jump analysed on a track, say), which the reproduction
+#: should show rather than hide.
+FIT_MAX_CHANGE_M_S = 0.2
 
 
 class BaselineError(ValueError):
@@ -125,7 +131,7 @@ def _com_velocity_fitted(setup: Setup, v0: np.ndarray, angles: np.ndarray, omega
                          t_ref: np.ndarray, com_ref: np.ndarray) -> np.ndarray:
     """The start CoM velocity (m/s) whose run of ``setup`` follows ``com_ref`` (m) at ``t_ref`` (s)
     best in least squares: Gauss-Newton steps from ``v0`` with the sensitivity by finite
-    differences (:data:`FIT_STEP_M_S`)."""
+    differences (:data:`FIT_STEP_M_S`), at most :data:`FIT_MAX_CHANGE_M_S` from ``v0``."""
     body = setup.body
     rate = 1.0 / float(np.median(np.diff(t_ref)))
 
@@ -140,6 +146,9 @@ def _com_velocity_fitted(setup: Setup, v0: np.ndarray, angles: np.ndarray, omega
         r = residual(v)
         jac = np.stack([(residual(v + FIT_STEP_M_S * e) - r) / FIT_STEP_M_S for e in np.eye(2)], 1)
         v = v + np.linalg.lstsq(jac, -r, rcond=None)[0]
+        dv = v - v0
+        if np.hypot(*dv) > FIT_MAX_CHANGE_M_S:   # more than the film's rates can be off: a model
+            v = v0 + dv * (FIT_MAX_CHANGE_M_S / np.hypot(*dv))   # mismatch, left to show
     return v
 
 
@@ -230,9 +239,14 @@ def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | N
     setup = Setup(body, state, torque, tracking, ground)
     if isinstance((analysis.get("filter") or {}).get("cutoff_hz"), (int, float)):
         # a film's velocities are least sure where its record starts (the filter's start-up
-        # transient: 0.03-0.06 m/s at 500 Hz), its positions are sure: the start velocity is the one
-        # whose run follows the filmed CoM through the take-off and a little of the flight
+        # transient: 0.01-0.17 m/s at 500 Hz with 0.5 mm noise), its positions are sure, and its
+        # filtered moments blunt the push: the start velocity is the one whose run follows the
+        # filmed CoM through the take-off and the flight's start (on the simulator's own jumps
+        # filmed with noise it comes out up to 0.12 m/s from the true one, the filtered one up to
+        # 0.17 m/s: it also makes up for what the drive misses of the push)
         t_fit = (to[1] if to[1] > t_start else t_start) + FIT_FLIGHT_S
+        if landing is not None:
+            t_fit = min(t_fit, float(landing["t_start"]))
         fit = (t >= t_start - 1e-12) & (t <= t_fit + 1e-12)
         if fit.sum() >= 4:
             v0 = _com_velocity_fitted(setup, at(com_vel), at(ang), at(omega), at(com), t[fit], com[fit])
