@@ -383,6 +383,14 @@ def check_athlete(options: AnalysisOptions | Mapping, athlete: Athlete | None) -
     _body_for(options, athlete, None)
 
 
+def _probe_body(options: AnalysisOptions) -> Body:
+    """The options' body with placeholder athlete figures: for its names, not its inertias."""
+    if options.is_custom:
+        segs = options.model["segments"]
+        return custom_body(segs, {d["name"]: 1.0 for d in segs})
+    return build_body(str(options.model), mass_kg=70.0, height_m=1.75, sex="male", table=options.segment_parameters)
+
+
 def required_markers(options: AnalysisOptions | Mapping) -> list[str]:
     """The model marker names an analysis with these options reads."""
     if not isinstance(options, AnalysisOptions):
@@ -392,9 +400,7 @@ def required_markers(options: AnalysisOptions | Mapping) -> list[str]:
         for d in options.model["segments"]:
             names += [m for m in (d["proximal"], d["distal"]) if m not in names]
         return names
-    probe = build_body(str(options.model), mass_kg=70.0, height_m=1.75, sex="male",
-                       table=options.segment_parameters)
-    return marker_reads(probe)
+    return marker_reads(_probe_body(options))
 
 
 def check_request(options: AnalysisOptions | Mapping, marker_names: Iterable[str] | None = None,
@@ -409,6 +415,12 @@ def check_request(options: AnalysisOptions | Mapping, marker_names: Iterable[str
     if fs_hz and options.cutoff_hz is not None and options.cutoff_hz >= fs_hz / 2:
         raise AnalysisInputError(f"filter.cutoff_hz {options.cutoff_hz:g} must be below half the frame rate "
                                  f"({fs_hz / 2:g} Hz)", "filter.cutoff_hz")
+    if options.external_forces:
+        segments = _probe_body(options).segment_names
+        for k, e in enumerate(options.external_forces):
+            if e["segment"] not in segments:
+                raise AnalysisInputError(f"external_forces[{k}].segment {e['segment']!r} is not a segment of the "
+                                         f"model; segments: {', '.join(segments)}", f"external_forces[{k}]")
     if marker_names is not None:
         have = {options.marker_map.get(n, n) for n in marker_names}
         missing = [m for m in required_markers(options) if m not in have]
@@ -425,9 +437,6 @@ def _external_loads(options: AnalysisOptions, body: Body, t: np.ndarray, fs: flo
     """Measured loads resampled to the marker times (zero outside their record), optionally filtered."""
     out = []
     for k, e in enumerate(options.external_forces):
-        if e["segment"] not in body.segment_names:
-            raise AnalysisInputError(f"external_forces[{k}].segment {e['segment']!r} is not a segment of the "
-                                     f"model; segments: {', '.join(body.segment_names)}", f"external_forces[{k}]")
         te = np.asarray(e["t"], dtype=float)
 
         def at(key, default=0.0):

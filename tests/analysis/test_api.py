@@ -32,8 +32,12 @@ def test_analysis_over_http(client, club, other_club, jump, drain, near_side):
     assert r.status_code == 422, r.text
     assert r.json()["error"]["code"] == "invalid_analysis" and "hip_far" in r.json()["error"]["message"]
     for bad in ({"model": "segments13"}, {"model": {"segments": []}},
-                {"model": "hominoid6", "filter": {"cutoff_hz": 400}}):
-        assert client.post(f"/api/v1/jumps/{jid}/analyses", json=bad, headers=headers).status_code == 422
+                {"model": "hominoid6", "filter": {"cutoff_hz": 400}},
+                {"model": "hominoid6", "external_forces": [{"segment": "wing", "t": [0, 1], "fx": [0, 0],
+                                                            "fy": [0, 0], "cop_x": [0, 0]}]}):
+        r = client.post(f"/api/v1/jumps/{jid}/analyses", json=bad, headers=headers)
+        assert r.status_code == 422, r.text
+    assert "'wing' is not a segment" in r.json()["error"]["message"]
     assert client.get("/api/v1/jobs", headers=headers).json()["total"] == 0
 
     job = client.post(f"/api/v1/jumps/{jid}/analyses", json={"model": "hominoid6"}, headers=headers)
