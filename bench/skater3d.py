@@ -1,7 +1,7 @@
 """Speed of the 3-D skater: wall time per simulated second and per segment-step, batches.
 
-Run from the repository root as a module (run as a file, ``bench/sim.py`` would shadow the ``sim``
-package): ``.venv/bin/python -m bench.skater3d [--variants 100] [--workers 2]``.  Prints figures and
+Run ``.venv/bin/python bench/skater3d.py [--variants 100] [--workers 2]`` (or ``-m bench.skater3d``
+from the repository root), like the other benches.  Prints figures and
 the ratios against baselines measured in the same run: the same kernel run as plain Python
 (``_advance.py_func``) and the batch on one thread.
 """
@@ -9,11 +9,16 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from sim.skater3d import build_skater, skater_jump, skater_jump_batch
+# the repository first, so that ``import sim`` finds the package and not bench/sim.py beside this file
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from sim.skater3d import build_skater, skater_jump, skater_jump_batch  # noqa: E402
 from sim.skater3d import kernels as K
 from sim.skater3d import templates as T
 from sim.skater3d.integrate import GRAVITY_M_S2, integrate_flight, skater_model
