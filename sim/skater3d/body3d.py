@@ -96,10 +96,6 @@ class Segment3D:
     parent: str | None = None
     joint: str | None = None
 
-    def to_body(self, x_ref: np.ndarray) -> np.ndarray:
-        """Reference coordinates of a point → body coordinates."""
-        return self.axes.T @ (np.asarray(x_ref, float) - self.com_ref_m)
-
 
 @dataclass(frozen=True)
 class Joint3D:

@@ -179,8 +179,3 @@ def validate_variations(variations: Mapping[str, Any] | None, *, model: str, dur
         if entries:
             out[name] = entries
     return out
-
-
-def is_neutral(variations: Mapping[str, Any]) -> bool:
-    """Whether validated variations leave the baseline unchanged (nothing left after validation)."""
-    return not variations
