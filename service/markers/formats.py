@@ -319,7 +319,7 @@ def from_trc(text: str) -> MarkerData:
     if not names:
         raise MarkerFormatError("TRC line 4 must name the markers after Frame# and Time")
     body = [ln.split("\t") for ln in lines[5:] if ln.strip()]
-    frames, t = len(body), np.zeros(len(body))
+    t = np.zeros(len(body))
     data = MarkerData.empty(names, t, fps)
     for f, cells in enumerate(body):
         try:

@@ -102,7 +102,7 @@ def build_model(body: Body, state: State, *, drive=None, ground: Ground | None =
                 joint_stiffness_n_m: float | None = None, joint_damping_ratio: float | None = None,
                 gravity_m_s2: float = G) -> DemModel:
     """The kernel arrays for ``body`` started from ``state`` (see :func:`sim.simulation.simulate`)."""
-    n, m = len(body.segments), len(body.joints)
+    m = len(body.joints)
     mass, inertia = body.masses, body.inertias
     k = stiffness.joint_stiffness_n_m(body.mass_kg) if joint_stiffness_n_m is None else float(joint_stiffness_n_m)
     if not (k > 0 and math.isfinite(k)):

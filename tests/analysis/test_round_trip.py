@@ -33,7 +33,6 @@ def round_trip(noise_m: float = 0.0005, seed: int = 5):
     noisy = {k: v + rng.normal(0, noise_m, v.shape) for k, v in sj.markers.items()}
     res = analyse_markers(MarkerSet.from_arrays(sj.t, noisy), Athlete(70.0, 1.80, "male"),
                           {"model": "hominoid6"})
-    n = sj.t.size
     c = res.contact
     toe = sj.markers["toe"]
     F, M = ground_reaction_leftover(body, sj.com, sj.com_acc, sj.alpha, toe)

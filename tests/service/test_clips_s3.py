@@ -35,6 +35,6 @@ def test_clip_upload_ingest_and_frame_on_s3(s3_settings, make_clip, s3_env):  # 
         assert client.get(f"/api/v1/jumps/{jump['id']}/clip", headers=headers).content == data
         assert client.get(f"/api/v1/jumps/{jump['id']}/clip/frames/3.png", headers=headers).content.startswith(b"\x89PNG")
         keys = [o["Key"] for o in boto3.client("s3", endpoint_url=s3_env).list_objects_v2(Bucket=bucket)["Contents"]]
-        assert len(keys) == 2 and all(k.startswith(f"jumplab/clubs/") for k in keys)
+        assert len(keys) == 2 and all(k.startswith("jumplab/clubs/") for k in keys)
         assert client.delete(f"/api/v1/athletes/{athlete['id']}", headers=headers).status_code == 204
         assert boto3.client("s3", endpoint_url=s3_env).list_objects_v2(Bucket=bucket).get("KeyCount") == 0

@@ -120,7 +120,6 @@ def prepare(ctx: JobContext) -> Prepared:
         return p
     body = build_body(request["model"], mass_kg=athlete["mass_kg"], height_m=athlete["height_m"], sex=athlete["sex"])
     duration = float(request["duration_s"])
-    rate = float(request.get("output_rate_hz", 200.0))
     try:
         if analysis is not None:
             t_start = (request.get("from_jump") or {}).get("t_start")
