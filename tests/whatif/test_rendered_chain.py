@@ -1,0 +1,150 @@
+"""The baseline of a filmed jump through the whole chain, video included, with a known truth: a jump
+the simulator made → its hominoid6 camera-side marker paths drawn into an 800x600 clip at 500
+frames/s (anti-aliased sub-pixel discs, motion blur over half a frame, sensor noise; Motion-JPEG)
+by the drawing primitives of ``tests/vision/render.py`` (unchanged) → the real extraction
+(:func:`worker.vision.extract.extract_markers`, seeded at frame 0) → pixels to metres with the known
+scale (:func:`service.markers.calibration.calibration_from_spec`) → the analysis → the baseline →
+its simulation, which must follow the simulator's own jump within twice the issue's tolerances
+(CoM 4 cm, joint angles 6° RMS) through take-off and flight.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from service.markers.calibration import calibration_from_spec
+from sim.analysis import analyse_markers
+from sim.body import build_body
+from sim.whatif.baseline import ANGLE_TOLERANCE_DEG, COM_TOLERANCE_M, from_analysis, template_setup
+from sim.whatif.engine import simulate
+from sim.whatif.posture import result_points
+from tests.vision.render import (BACKGROUND_BGR, COLOURS, HEIGHT, MARKER_RADIUS_PX, WIDTH, _disc_coverage,
+                                 _draw_limbs, _light_field)
+from tests.whatif.test_chain import ATHLETES, RATE, against_truth
+from worker.vision.detect import HsvRange
+from worker.vision.track import MarkerSpec
+
+#: One colour per marker where possible; markers sharing a colour stay far apart all through the
+#: skating jump (head-knee >= 140 px, shoulder-ankle 170, elbow-toe 148, wrist-heel 128 at the
+#: scale below), neighbours on the body (ankle, heel, toe; head, elbow) differ.
+MARKER_COLOURS = {"head": "red", "knee": "red", "shoulder": "yellow", "ankle": "yellow", "elbow": "magenta",
+                  "toe": "magenta", "wrist": "green", "heel": "green", "hip": "blue"}
+LIMBS = [("head", "shoulder"), ("shoulder", "hip"), ("shoulder", "elbow"), ("elbow", "wrist"), ("hip", "knee"),
+         ("knee", "ankle"), ("ankle", "heel"), ("ankle", "toe")]
+#: The skating jump spans 4.9 m forwards and 2.3 m up: at 6.5 mm/px it fills 755 of the 800 px.
+SCALE_M_PER_PX = 0.0065
+ORIGIN_PX = (45.0, 470.0)          # where world (0, 0) lies (the ice at the touch-down, near the runway line)
+RECORD_S = 0.8                     # past the landing (0.70 s), 401 frames
+NOISE_SIGMA = 2.0
+
+
+def _at(paths: dict[str, np.ndarray], tf: float) -> dict[str, np.ndarray]:
+    """Marker positions (px) at fractional frame ``tf``, linear between frames (held past the ends)."""
+    n = next(iter(paths.values())).shape[0]
+    tf = min(max(tf, 0.0), n - 1.0)
+    i = min(int(tf), n - 2)
+    w = tf - i
+    return {k: (1 - w) * p[i] + w * p[i + 1] for k, p in paths.items()}
+
+
+def _blend_marker(canvas: np.ndarray, exposure_pts: list[np.ndarray], bgr) -> np.ndarray:
+    """Blend one motion-blurred anti-aliased marker (render.py's disc) into ``canvas``; its true centre."""
+    pts = np.array(exposure_pts)
+    cx, cy = pts.mean(axis=0)
+    half = int(np.ceil(MARKER_RADIUS_PX + 7))
+    x0, y0, size = int(np.floor(cx)) - half, int(np.floor(cy)) - half, 2 * half + 1
+    a = np.mean([_disc_coverage(px, py, MARKER_RADIUS_PX, x0, y0, size) for px, py in pts], axis=0)[..., None]
+    win = canvas[y0:y0 + size, x0:x0 + size]         # the paths keep every marker inside the frame
+    win[:] = win * (1 - a) + np.asarray(bgr, np.float32) * a
+    return np.array([cx, cy])
+
+
+def render_paths(path, paths_px: dict[str, np.ndarray], colours: dict[str, str], *, fourcc: str = "MJPG",
+                 fps: float = 500.0, noise_sigma: float = NOISE_SIGMA, exposure_frames: float = 0.5,
+                 sub_exposures: int = 5, seed: int = 1) -> np.ndarray:
+    """Draw given marker paths (``{name: (frames, 2)}`` px, OpenCV convention) into a clip at
+    ``path`` with render.py's primitives: suit-coloured limbs, motion-blurred anti-aliased markers
+    of ``COLOURS[colours[name]]``, light field, noise. Returns the true centres (frames, markers, 2):
+    each marker's mean position over its exposure."""
+    import cv2
+
+    names = list(paths_px)
+    n = next(iter(paths_px.values())).shape[0]
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), fps, (WIDTH, HEIGHT))
+    if not writer.isOpened():
+        raise RuntimeError(f"OpenCV cannot write {fourcc} to {path}")
+    cv2.setRNGSeed(seed)                      # cv2.randn: the sensor noise, a few times faster than numpy's
+    noise = np.empty((HEIGHT, WIDTH, 3), np.float32)
+    light = _light_field(WIDTH, HEIGHT)
+    backdrop = np.empty((HEIGHT, WIDTH, 3), np.uint8)
+    backdrop[:] = BACKGROUND_BGR
+    floor = int(ORIGIN_PX[1]) + 8
+    backdrop[floor:] = (92, 98, 104)
+    offsets = (np.arange(sub_exposures) + 0.5) / sub_exposures - 0.5
+    truth = np.zeros((n, len(names), 2))
+    try:
+        for f in range(n):
+            poses = [_at(paths_px, f + exposure_frames * o) for o in offsets]
+            img = backdrop.copy()
+            _draw_limbs(img, _at(paths_px, float(f)), LIMBS)
+            canvas = img.astype(np.float32)
+            for k, name in enumerate(names):
+                truth[f, k] = _blend_marker(canvas, [p[name] for p in poses], COLOURS[colours[name]][0])
+            canvas *= light
+            cv2.randn(noise, (0.0,) * 3, (noise_sigma,) * 3)        # every channel (a bare float: the first only)
+            canvas += noise
+            writer.write(np.clip(canvas + 0.5, 0, 255).astype(np.uint8))
+    finally:
+        writer.release()
+    return truth
+
+
+def filmed_on_video(tmp_path, model: str, template: str):
+    """The simulator's jump (truth), the analysis of its markers extracted from the rendered clip,
+    the baseline run from it, and the extraction's pixel error (RMS, px) against the drawn centres."""
+    from worker.vision.extract import extract_markers
+
+    a = ATHLETES[model]
+    body = build_body(model, mass_kg=a.mass_kg, height_m=a.height_m, sex=a.sex)
+    setup, spec = template_setup(body, template)
+    truth = simulate(setup, duration_s=RECORD_S, output_hz=RATE)
+    world = result_points(body, truth.to_contract())
+    ox, oy = ORIGIN_PX
+    paths_px = {name: np.stack([ox + p[:, 0] / SCALE_M_PER_PX, oy - p[:, 1] / SCALE_M_PER_PX], 1)
+                for name, p in world.items()}
+    margin = MARKER_RADIUS_PX + 8                # a marker's drawing window stays inside the frame
+    assert all(np.all((p > margin) & (p < np.array([WIDTH, HEIGHT]) - margin))
+               for p in paths_px.values()), "the jump must fit in the frame"
+    clip = tmp_path / f"{model}_{template}.avi"
+    drawn = render_paths(clip, paths_px, MARKER_COLOURS)
+    names = list(paths_px)
+    specs = [MarkerSpec(n, HsvRange.checked(*COLOURS[MARKER_COLOURS[n]][1])) for n in names]
+    seeds = {n: [float(v) for v in drawn[0, k] + np.array([1.0, -1.0])] for k, n in enumerate(names)}
+    tracks = extract_markers(str(clip), specs, capture_fps=RATE, seed_frame=0, seeds=seeds)
+    assert tracks.frames == truth.t.size
+    px_rms = float(np.sqrt(np.nanmean(np.sum((tracks.xy_px - drawn) ** 2, axis=2))))
+    seen = float(np.isfinite(tracks.xy_px[..., 0]).mean())
+    cal = calibration_from_spec({"scale_m_per_px": SCALE_M_PER_PX, "origin_px": list(ORIGIN_PX)}, HEIGHT,
+                                image_width=WIDTH)
+    xy_m = cal.to_world(tracks.xy_px)
+    t = tracks.t.tolist()
+
+    def js(v):
+        return [None if not np.isfinite(x) else float(x) for x in v]
+
+    markers = {"capture_fps": RATE, "markers": {
+        n: {"t": t, "x_m": js(xy_m[:, k, 0]), "y_m": js(xy_m[:, k, 1])} for k, n in enumerate(names)}}
+    analysis = analyse_markers(markers, a, {"model": model, "surface": spec.surface}).to_contract()
+    baseline = from_analysis(body, analysis, surface=spec.surface, t_start=float(truth.t[0]))
+    run = simulate(baseline.setup, duration_s=RECORD_S - baseline.t_start, output_hz=RATE)
+    return body, truth, run, px_rms, seen
+
+
+@pytest.mark.parametrize("template", ["skating_jump"])
+def test_baseline_from_a_rendered_and_extracted_jump_follows_the_simulated_jump(tmp_path, template):
+    body, truth, run, px_rms, seen = filmed_on_video(tmp_path, "hominoid6", template)
+    assert seen > 0.99 and px_rms < 0.3                    # the extraction found the markers, sub-pixel
+    com, angle = against_truth(body, truth, run, truth.metrics["landing_time_s"])
+    print(f"{template}: extraction {px_rms:.3f} px RMS, CoM {100 * com:.2f} cm, joint angles {angle:.2f} deg RMS")
+    assert com <= 2 * COM_TOLERANCE_M
+    assert angle <= 2 * ANGLE_TOLERANCE_DEG
