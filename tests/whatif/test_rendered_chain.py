@@ -9,13 +9,15 @@ its simulation, which must follow the simulator's own jump within twice the issu
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pytest
 
 from service.markers.calibration import calibration_from_spec
 from sim.analysis import analyse_markers
 from sim.body import build_body
-from sim.whatif.baseline import ANGLE_TOLERANCE_DEG, COM_TOLERANCE_M, from_analysis, template_setup
+from sim.whatif.baseline import ANGLE_TOLERANCE_DEG, COM_TOLERANCE_M, from_analysis, reproduction, template_setup
 from sim.whatif.engine import simulate
 from sim.whatif.posture import result_points
 from tests.vision.render import (BACKGROUND_BGR, COLOURS, HEIGHT, MARKER_RADIUS_PX, WIDTH, _disc_coverage,
@@ -31,10 +33,30 @@ MARKER_COLOURS = {"head": "red", "knee": "red", "shoulder": "yellow", "ankle": "
                   "toe": "magenta", "wrist": "green", "heel": "green", "hip": "blue"}
 LIMBS = [("head", "shoulder"), ("shoulder", "hip"), ("shoulder", "elbow"), ("elbow", "wrist"), ("hip", "knee"),
          ("knee", "ankle"), ("ankle", "heel"), ("ankle", "toe")]
-#: The skating jump spans 4.9 m forwards and 2.3 m up: at 6.5 mm/px it fills 755 of the 800 px.
-SCALE_M_PER_PX = 0.0065
-ORIGIN_PX = (45.0, 470.0)          # where world (0, 0) lies (the ice at the touch-down, near the runway line)
-RECORD_S = 0.8                     # past the landing (0.70 s), 401 frames
+
+
+@dataclass(frozen=True)
+class Framing:
+    """How the camera sees a template's jump: scale, where world (0, 0) lies (the ground at the
+    touch-down), the record's length and the markers' radius (one physical size, about 4 cm)."""
+
+    scale_m_per_px: float
+    origin_px: tuple[float, float]
+    record_s: float
+    radius_px: float
+    seed_frame: int = 0            # where the user clicks the markers (all of them in view)
+
+
+FRAMING = {
+    # 4.9 m forwards, 2.3 m up: 755 of the 800 px; past the landing (0.70 s), 401 frames
+    "skating_jump": Framing(0.0065, (45.0, 470.0), 0.8, MARKER_RADIUS_PX),
+    # 8.2 m forwards: 770 px; past the landing (0.83 s), 451 frames. Not tested yet: extraction
+    # 0.13-0.17 px RMS (1.4-1.8 mm), analysis CoM within 1.3 mm of the truth, but the baseline's run
+    # ends 4.4-10.6 cm off the truth's CoM (joint angles 0.9-1.2 deg), the gap growing through the
+    # flight at about 0.1 m/s (a take-off velocity that far off; cause not traced yet)
+    "long_jump": Framing(0.0106, (28.0, 470.0), 0.9, MARKER_RADIUS_PX * 0.0065 / 0.0106,
+                          seed_frame=12),    # the hanging wrist covers the hip marker for the first 9 frames
+}
 NOISE_SIGMA = 2.0
 
 
@@ -47,20 +69,20 @@ def _at(paths: dict[str, np.ndarray], tf: float) -> dict[str, np.ndarray]:
     return {k: (1 - w) * p[i] + w * p[i + 1] for k, p in paths.items()}
 
 
-def _blend_marker(canvas: np.ndarray, exposure_pts: list[np.ndarray], bgr) -> np.ndarray:
+def _blend_marker(canvas: np.ndarray, exposure_pts: list[np.ndarray], bgr, radius_px: float) -> np.ndarray:
     """Blend one motion-blurred anti-aliased marker (render.py's disc) into ``canvas``; its true centre."""
     pts = np.array(exposure_pts)
     cx, cy = pts.mean(axis=0)
-    half = int(np.ceil(MARKER_RADIUS_PX + 7))
+    half = int(np.ceil(radius_px + 7))
     x0, y0, size = int(np.floor(cx)) - half, int(np.floor(cy)) - half, 2 * half + 1
-    a = np.mean([_disc_coverage(px, py, MARKER_RADIUS_PX, x0, y0, size) for px, py in pts], axis=0)[..., None]
+    a = np.mean([_disc_coverage(px, py, radius_px, x0, y0, size) for px, py in pts], axis=0)[..., None]
     win = canvas[y0:y0 + size, x0:x0 + size]         # the paths keep every marker inside the frame
     win[:] = win * (1 - a) + np.asarray(bgr, np.float32) * a
     return np.array([cx, cy])
 
 
 def render_paths(path, paths_px: dict[str, np.ndarray], colours: dict[str, str], *, fourcc: str = "MJPG",
-                 fps: float = 500.0, noise_sigma: float = NOISE_SIGMA, exposure_frames: float = 0.5,
+                 radius_px: float = MARKER_RADIUS_PX, floor_row: int = 478, fps: float = 500.0, noise_sigma: float = NOISE_SIGMA, exposure_frames: float = 0.5,
                  sub_exposures: int = 5, seed: int = 1) -> np.ndarray:
     """Draw given marker paths (``{name: (frames, 2)}`` px, OpenCV convention) into a clip at
     ``path`` with render.py's primitives: suit-coloured limbs, motion-blurred anti-aliased markers
@@ -78,8 +100,7 @@ def render_paths(path, paths_px: dict[str, np.ndarray], colours: dict[str, str],
     light = _light_field(WIDTH, HEIGHT)
     backdrop = np.empty((HEIGHT, WIDTH, 3), np.uint8)
     backdrop[:] = BACKGROUND_BGR
-    floor = int(ORIGIN_PX[1]) + 8
-    backdrop[floor:] = (92, 98, 104)
+    backdrop[floor_row:] = (92, 98, 104)
     offsets = (np.arange(sub_exposures) + 0.5) / sub_exposures - 0.5
     truth = np.zeros((n, len(names), 2))
     try:
@@ -89,7 +110,7 @@ def render_paths(path, paths_px: dict[str, np.ndarray], colours: dict[str, str],
             _draw_limbs(img, _at(paths_px, float(f)), LIMBS)
             canvas = img.astype(np.float32)
             for k, name in enumerate(names):
-                truth[f, k] = _blend_marker(canvas, [p[name] for p in poses], COLOURS[colours[name]][0])
+                truth[f, k] = _blend_marker(canvas, [p[name] for p in poses], COLOURS[colours[name]][0], radius_px)
             canvas *= light
             cv2.randn(noise, (0.0,) * 3, (noise_sigma,) * 3)        # every channel (a bare float: the first only)
             canvas += noise
@@ -107,24 +128,25 @@ def filmed_on_video(tmp_path, model: str, template: str):
     a = ATHLETES[model]
     body = build_body(model, mass_kg=a.mass_kg, height_m=a.height_m, sex=a.sex)
     setup, spec = template_setup(body, template)
-    truth = simulate(setup, duration_s=RECORD_S, output_hz=RATE)
+    cam = FRAMING[template]
+    truth = simulate(setup, duration_s=cam.record_s, output_hz=RATE)
     world = result_points(body, truth.to_contract())
-    ox, oy = ORIGIN_PX
-    paths_px = {name: np.stack([ox + p[:, 0] / SCALE_M_PER_PX, oy - p[:, 1] / SCALE_M_PER_PX], 1)
-                for name, p in world.items()}
-    margin = MARKER_RADIUS_PX + 8                # a marker's drawing window stays inside the frame
+    (ox, oy), s = cam.origin_px, cam.scale_m_per_px
+    paths_px = {name: np.stack([ox + p[:, 0] / s, oy - p[:, 1] / s], 1) for name, p in world.items()}
+    margin = cam.radius_px + 8                # a marker's drawing window stays inside the frame
     assert all(np.all((p > margin) & (p < np.array([WIDTH, HEIGHT]) - margin))
                for p in paths_px.values()), "the jump must fit in the frame"
     clip = tmp_path / f"{model}_{template}.avi"
-    drawn = render_paths(clip, paths_px, MARKER_COLOURS)
+    drawn = render_paths(clip, paths_px, MARKER_COLOURS, radius_px=cam.radius_px, floor_row=int(oy) + 8)
     names = list(paths_px)
     specs = [MarkerSpec(n, HsvRange.checked(*COLOURS[MARKER_COLOURS[n]][1])) for n in names]
-    seeds = {n: [float(v) for v in drawn[0, k] + np.array([1.0, -1.0])] for k, n in enumerate(names)}
-    tracks = extract_markers(str(clip), specs, capture_fps=RATE, seed_frame=0, seeds=seeds)
+    f0 = cam.seed_frame
+    seeds = {n: [float(v) for v in drawn[f0, k] + np.array([1.0, -1.0])] for k, n in enumerate(names)}
+    tracks = extract_markers(str(clip), specs, capture_fps=RATE, seed_frame=f0, seeds=seeds)
     assert tracks.frames == truth.t.size
     px_rms = float(np.sqrt(np.nanmean(np.sum((tracks.xy_px - drawn) ** 2, axis=2))))
     seen = float(np.isfinite(tracks.xy_px[..., 0]).mean())
-    cal = calibration_from_spec({"scale_m_per_px": SCALE_M_PER_PX, "origin_px": list(ORIGIN_PX)}, HEIGHT,
+    cal = calibration_from_spec({"scale_m_per_px": s, "origin_px": list(cam.origin_px)}, HEIGHT,
                                 image_width=WIDTH)
     xy_m = cal.to_world(tracks.xy_px)
     t = tracks.t.tolist()
@@ -135,16 +157,26 @@ def filmed_on_video(tmp_path, model: str, template: str):
     markers = {"capture_fps": RATE, "markers": {
         n: {"t": t, "x_m": js(xy_m[:, k, 0]), "y_m": js(xy_m[:, k, 1])} for k, n in enumerate(names)}}
     analysis = analyse_markers(markers, a, {"model": model, "surface": spec.surface}).to_contract()
-    baseline = from_analysis(body, analysis, surface=spec.surface, t_start=float(truth.t[0]))
-    run = simulate(baseline.setup, duration_s=RECORD_S - baseline.t_start, output_hz=RATE)
-    return body, truth, run, px_rms, seen
+    # the baseline starts at the touch-down, or at the first frame with the whole body in view (the
+    # analysis has no CoM where a marker is null: the long jump's hip, under the wrist)
+    com_seen = np.isfinite(np.array(analysis["com"]["x"], float))
+    t_start = float(np.array(analysis["t"])[np.argmax(com_seen)])
+    baseline = from_analysis(body, analysis, surface=spec.surface, t_start=t_start)
+    run = simulate(baseline.setup, duration_s=cam.record_s - baseline.t_start, output_hz=RATE)
+    return body, truth, baseline, run, px_rms, seen
 
 
 @pytest.mark.parametrize("template", ["skating_jump"])
 def test_baseline_from_a_rendered_and_extracted_jump_follows_the_simulated_jump(tmp_path, template):
-    body, truth, run, px_rms, seen = filmed_on_video(tmp_path, "hominoid6", template)
+    """Measured over four noise seeds: extraction 0.081-0.082 px RMS, CoM within 0.21-0.33 cm of the
+    truth's, joint angles 0.26-0.28 deg RMS; about 9 s (render 7 s, extraction 0.5 s)."""
+    body, truth, baseline, run, px_rms, seen = filmed_on_video(tmp_path, "hominoid6", template)
     assert seen > 0.99 and px_rms < 0.3                    # the extraction found the markers, sub-pixel
+    assert baseline.t_start == float(truth.t[0])          # from the touch-down: the whole take-off
+    rep = reproduction(baseline, run)                      # the run follows the analysis it came from
+    assert rep["interval_s"][0] == 0.0 and rep["interval_s"][1] >= truth.metrics["landing_time_s"] - 0.02
+    assert rep["com_max_error_m"] <= 2 * COM_TOLERANCE_M
+    assert rep["worst_joint_angle_rms_deg"] <= 2 * ANGLE_TOLERANCE_DEG
     com, angle = against_truth(body, truth, run, truth.metrics["landing_time_s"])
-    print(f"{template}: extraction {px_rms:.3f} px RMS, CoM {100 * com:.2f} cm, joint angles {angle:.2f} deg RMS")
     assert com <= 2 * COM_TOLERANCE_M
     assert angle <= 2 * ANGLE_TOLERANCE_DEG
