@@ -108,6 +108,15 @@ def _filled(t: np.ndarray, a: np.ndarray) -> np.ndarray:
     return a if ok.all() else np.interp(t, t[ok], a[ok])
 
 
+def _check_start_is_measured(t: np.ndarray, com: np.ndarray, t_start: float) -> None:
+    """Refuse a start between samples where the analysis has no centre of mass (markers missing)."""
+    i = int(np.clip(np.searchsorted(t, t_start), 1, t.size - 1))
+    if not np.isfinite(com[i - 1:i + 1]).all():
+        ok = np.flatnonzero(np.isfinite(com).all(1))
+        raise BaselineError(f"t_start = {t_start:g} s falls where the analysis has no centre of mass (markers "
+                            f"missing there); start at or after {t[ok[0]]:g} s, where it is measured")
+
+
 def _phase(analysis: Mapping, name: str) -> Mapping | None:
     return next((p for p in analysis.get("phases") or [] if p.get("name") == name), None)
 
@@ -176,9 +185,11 @@ def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | N
         t_start = max(float(t[0]), float(takeoff["t_start"]) - TOUCHDOWN_LEAD_S) if takeoff else float(t[0])
     if not (t[0] <= t_start <= t[-3]):
         raise BaselineError(f"t_start = {t_start:g} s is outside the analysed record ({t[0]:g} to {t[-3]:g} s)")
+    raw_com = np.stack([_series(com_src[k], f"com.{k}") for k in ("x", "y")], 1)
+    _check_start_is_measured(t, raw_com, t_start)
     ang = np.stack([_filled(t, _series(segs[s]["angle"], f"the {s} angle")) for s in body.segment_names], 1)
     ang = np.unwrap(ang, axis=0)
-    com = np.stack([_filled(t, _series(com_src[k], f"com.{k}")) for k in ("x", "y")], 1)
+    com = np.stack([_filled(t, raw_com[:, k]) for k in range(2)], 1)
     if "vx" in com_src and "vy" in com_src:
         com_vel = np.stack([_filled(t, _series(com_src[k], f"com.{k}")) for k in ("vx", "vy")], 1)
     else:

@@ -13,7 +13,8 @@ import pytest
 from sim.analysis import Athlete, analyse_markers
 from sim.body import build_body
 from sim.simulation import joint_angles
-from sim.whatif.baseline import ANGLE_TOLERANCE_DEG, COM_TOLERANCE_M, from_analysis, reproduction, template_setup
+from sim.whatif.baseline import (ANGLE_TOLERANCE_DEG, COM_TOLERANCE_M, BaselineError, from_analysis, from_template,
+                                 reproduction, template_setup)
 from sim.whatif.engine import simulate
 from sim.whatif.posture import result_points
 
@@ -109,3 +110,15 @@ def test_long_jump_from_noisy_markers_follows_the_simulated_jump(model):
     assert rep["worst_joint_angle_rms_deg"] <= 2 * ANGLE_TOLERANCE_DEG
     com, angle = against_truth(body, truth, run, truth.metrics["landing_time_s"])
     assert com <= 2 * COM_TOLERANCE_M and angle <= 2 * ANGLE_TOLERANCE_DEG
+
+
+def test_a_start_where_the_analysis_has_no_centre_of_mass_is_refused():
+    body = build_body("hominoid6", mass_kg=62.0, height_m=1.70, sex="female")
+    _, film = from_template(body, "skating_jump", duration_s=0.4)
+    analysis = film.to_contract()
+    n = len(analysis["t"])
+    for k in ("x", "y", "vx", "vy"):
+        analysis["com"][k] = [None] * 10 + list(analysis["com"][k][10:n])
+    with pytest.raises(BaselineError, match="no centre of mass"):
+        from_analysis(body, analysis, t_start=analysis["t"][3])
+    from_analysis(body, analysis, t_start=analysis["t"][12])     # measured there: accepted
