@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from tests.vision.conftest import specs_of
-from tests.vision.render import MARKER_COLOURS, RenderedClip
+from tests.vision.render import MARKER_COLOURS, RenderedClip, render_clip
 from worker.vision.extract import MarkerTracks, extract_markers
 
 _cache: dict[tuple[str, int], MarkerTracks] = {}
@@ -153,3 +153,18 @@ def test_two_markers_lost_together_stay_null_with_a_warning(clip_dir):
         assert np.isfinite(tracks.xy_px[:, clip.names.index(name), 0]).all()
     err = np.linalg.norm(tracks.xy_px - clip.truth_px, axis=2)
     assert not (np.isfinite(err) & ~tracks.interpolated & (err > 2.0)).any()
+
+
+def test_a_marker_seeded_half_hidden_is_found_once_whole(clip_dir):
+    """Seeded while the forearm hides half of it, the hip's first blobs are half size; once it is
+    whole again (twice that area) it must be found, not refused as the wrong size."""
+    clip = render_clip(clip_dir / "half_hidden_seed.avi", 150, fourcc="FFV1")
+    k = clip.names.index("hip")
+    vis = clip.visible[:, k]
+    seed = int(np.flatnonzero((vis > 0.3) & (vis < 0.7))[0])
+    tracks = tracks_of(clip, seed)
+    whole = vis > 0.999
+    found = np.isfinite(tracks.xy_px[:, k, 0])
+    assert (found & whole).sum() >= 0.95 * whole.sum()
+    err = errors(clip, tracks)[:, k]
+    assert not (np.isfinite(err) & (err > 2.0) & ~tracks.interpolated[:, k]).any()

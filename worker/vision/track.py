@@ -47,6 +47,8 @@ class TrackingSettings:
     min_area_px: float = 6.0              # smallest marker (thresholded pixels)
     reacquire_every: int = 5              # frames between whole-frame searches for a lost marker
     reacquire_radius_px: float = 150.0    # a lost marker sharing its colour is looked for this near its last place
+    reacquire_area_max: float = 2.5       # a lost marker may come back this much bigger than its median area:
+    #                                       seen only half hidden so far (at the seed, say), it returns whole
 
 
 @dataclass
@@ -265,7 +267,7 @@ class Tracker:
             free = []
             for b in blobs:
                 ratio = b.area / typical
-                if b.at_image_edge or not st.area_ratio[0] <= ratio <= st.area_ratio[1]:
+                if b.at_image_edge or not st.area_ratio[0] <= ratio <= st.reacquire_area_max:
                     continue
                 if any(np.hypot(b.x - t[0], b.y - t[1]) < 3 * radius + st.gate_px for t in taken):
                     continue
@@ -285,3 +287,5 @@ class Tracker:
                 out.record(row, k, b, np.nan)
                 taken.append((b.x, b.y))
                 self._restart[k] = True       # the old velocity says nothing after a loss
+                if b.area > st.area_ratio[1] * typical:
+                    self._n_areas[k] = self._area_next[k] = 0   # back whole: its size starts afresh
