@@ -48,7 +48,15 @@ class Storage(Protocol):
     def file_path(self, key: str) -> Path | None: ...
 
 
-class LocalStorage:
+class _WholeReads:
+    """``get_bytes`` for any backend, through its ``open_read``."""
+
+    def get_bytes(self, key: str) -> bytes:
+        with self.open_read(key) as f:
+            return f.read()
+
+
+class LocalStorage(_WholeReads):
     """Objects as files under ``root``."""
 
     def __init__(self, root: Path):
@@ -96,10 +104,6 @@ class LocalStorage:
         if move:
             Path(path).unlink(missing_ok=True)
 
-    def get_bytes(self, key: str) -> bytes:
-        with self.open_read(key) as f:
-            return f.read()
-
     def open_read(self, key: str) -> BinaryIO:
         try:
             return open(self._path(key), "rb")
@@ -138,7 +142,7 @@ class LocalStorage:
         return path if path.is_file() else None
 
 
-class S3Storage:
+class S3Storage(_WholeReads):
     """Objects in an S3 bucket (AWS, MinIO, ...) under an optional prefix."""
 
     def __init__(self, bucket: str, prefix: str = "", *, endpoint_url: str | None = None, client=None):
@@ -169,10 +173,6 @@ class S3Storage:
         self.client.upload_file(str(path), self.bucket, self._key(key))
         if move:
             Path(path).unlink(missing_ok=True)
-
-    def get_bytes(self, key: str) -> bytes:
-        with self.open_read(key) as f:
-            return f.read()
 
     def open_read(self, key: str) -> BinaryIO:
         from botocore.exceptions import ClientError

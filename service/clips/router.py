@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from typing import Annotated
 
-import cv2
 from fastapi import APIRouter, Path, Query, Request
 from fastapi.responses import FileResponse, Response, StreamingResponse
 from starlette.concurrency import run_in_threadpool
 from starlette.responses import MalformedRangeHeader, RangeNotSatisfiable
 
 from service.auth import BearerCredentials, CurrentClub, club_for_credentials
+from service.clips.frames import frame_png
 from service.clips.service import get_clip
 from service.clips.upload import probe_or_415, receive_to_file, store_clip, too_large
 from service.db import SessionDep
@@ -126,21 +126,6 @@ def _check_range(http_range: str | None, size: int) -> None:
     except RangeNotSatisfiable:
         raise ApiError(416, "range_not_satisfiable", f"Range {http_range[:100]!r} starts beyond the clip's "
                        f"{size} bytes.", headers={"Content-Range": f"bytes */{size}"}) from None
-
-
-def frame_png(storage: Storage, key: str, n: int) -> bytes | None:
-    """Frame ``n`` (0-based) of the stored video as PNG bytes, or None where it does not decode."""
-    with storage.local_path(key) as path:
-        cap = cv2.VideoCapture(str(path))
-        try:
-            cap.set(cv2.CAP_PROP_POS_FRAMES, n)
-            ok, image = cap.read()
-        finally:
-            cap.release()
-    if not ok:
-        return None
-    ok, png = cv2.imencode(".png", image)
-    return png.tobytes() if ok else None
 
 
 PNG_RESPONSE = {200: {"content": {"image/png": {}}, "description": "The frame as PNG."}}

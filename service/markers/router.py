@@ -4,7 +4,6 @@ from __future__ import annotations
 import json
 from typing import Annotated
 
-import cv2
 import numpy as np
 from fastapi import APIRouter, Query, Request
 from fastapi.responses import Response, StreamingResponse
@@ -12,6 +11,7 @@ from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 
 from service.auth import BearerCredentials, CurrentClub, club_for_credentials
+from service.clips.frames import frame_image
 from service.clips.service import clip_status, get_clip
 from service.db import SessionDep
 from service.errors import ApiError
@@ -45,17 +45,6 @@ def _unprocessable(code: str, message: str, field: str | None = None) -> ApiErro
     return ApiError(422, code, message, {"field": field} if field else None)
 
 
-def _read_frame(storage: Storage, key: str, n: int) -> np.ndarray | None:
-    with storage.local_path(key) as path:
-        cap = cv2.VideoCapture(str(path))
-        try:
-            cap.set(cv2.CAP_PROP_POS_FRAMES, n)
-            ok, image = cap.read()
-        finally:
-            cap.release()
-    return image if ok else None
-
-
 @router.post("/extractions", status_code=202, summary="Track the markers of the jump's clip (a job)")
 def post_extraction(jump_id: int, body: ExtractionRequest, club: CurrentClub, session: SessionDep, request: Request) -> dict:
     """Checks the request against the clip (seed frame, seeds in the image and on a marker of their
@@ -77,7 +66,7 @@ def post_extraction(jump_id: int, body: ExtractionRequest, club: CurrentClub, se
             calibration_from_spec(body.calibration.spec(), clip.height, image_width=clip.width)
         except CalibrationError as exc:
             raise _unprocessable("invalid_calibration", exc.message, exc.field) from None
-    frame = _read_frame(request.app.state.storage, clip.storage_key, body.seed_frame)
+    frame = frame_image(request.app.state.storage, clip.storage_key, body.seed_frame)
     if frame is None:
         raise _unprocessable("seed_frame_unreadable", f"Frame {body.seed_frame} of the clip does not decode.", "seed_frame")
     colours = {m.name: (m.hsv_low, m.hsv_high) for m in body.markers}

@@ -250,15 +250,11 @@ def _result_2d(ctx: JobContext, p: Prepared) -> tuple[dict, dict, list[str], Sim
     ctx.progress(0.02, "simulating the baseline")
     base = simulate(p.baseline.setup, duration_s=p.duration_s, output_hz=p.rate,
                     progress=_run_progress(ctx, 0.02, 0.1, "simulating the baseline"))
-    extra: dict[str, Any] = {}
     chosen, requested = p.variations, p.request.get("variations") or {}
-    if p.request.get("sweep"):
-        pairs = sweep_pairs(p)
-        summary = _sweep_summary(p, pairs, sweep_metrics(ctx, p, pairs))
-        extra.update(rows=summary.pop("rows"), best=summary["best"], sweep=summary)
-        if summary["best"] is not None:
-            requested = merged(requested, summary["best"]["variations"])
-            chosen = p.validate(requested)
+    extra, best = _sweep_table(ctx, p)
+    if best is not None:
+        requested = merged(requested, best)
+        chosen = p.validate(requested)
     elif p.request.get("optimise"):
         o = p.request["optimise"]
         ctx.progress(0.1, "optimising")
@@ -301,20 +297,27 @@ def _result_2d(ctx: JobContext, p: Prepared) -> tuple[dict, dict, list[str], Sim
     return result, base.metrics, warnings, variant, base
 
 
+def _sweep_table(ctx: JobContext, p: Prepared) -> tuple[dict[str, Any], dict | None]:
+    """A sweep request's result fields (rows, best, summary) and its best variations; nothing else
+    for a request without a sweep."""
+    if not p.request.get("sweep"):
+        return {}, None
+    pairs = sweep_pairs(p)
+    summary = _sweep_summary(p, pairs, sweep_metrics(ctx, p, pairs))
+    extra = {"rows": summary.pop("rows"), "best": summary["best"], "sweep": summary}
+    return extra, (summary["best"]["variations"] if summary["best"] is not None else None)
+
+
 def _result_3d(ctx: JobContext, p: Prepared) -> tuple[dict, dict, list[str]]:
     from sim import skater3d
     jump_type, rotations = p.skater3d_jump()
     ctx.progress(0.05, "simulating the 3-D baseline")
     args = dict(duration_s=p.duration_s, output_hz=p.rate)
     base = skater3d.skater_jump(p.athlete["mass_kg"], p.athlete["height_m"], p.athlete["sex"], jump_type, rotations, {}, **args)
-    extra: dict[str, Any] = {}
     requested = p.request.get("variations") or {}
-    if p.request.get("sweep"):
-        pairs = sweep_pairs(p)
-        summary = _sweep_summary(p, pairs, sweep_metrics(ctx, p, pairs))
-        extra.update(rows=summary.pop("rows"), best=summary["best"], sweep=summary)
-        if summary["best"] is not None:
-            requested = merged(requested, summary["best"]["variations"])
+    extra, best = _sweep_table(ctx, p)
+    if best is not None:
+        requested = merged(requested, best)
     ctx.progress(0.85, "simulating the 3-D variant")
     run = skater3d.skater_jump(p.athlete["mass_kg"], p.athlete["height_m"], p.athlete["sex"], jump_type, rotations,
                                requested, **args)
