@@ -8,7 +8,9 @@
 4. segment angles, centres of mass and their derivatives (:mod:`sim.kinematics`, eqs 1-3);
 5. ground contact and the jump phases (:mod:`sim.phases`);
 6. the ground reaction: measured (``external_forces``) or what the whole-body equations leave over
-   on the support foot, then Newton-Euler from the free ends inwards (:mod:`sim.inverse`, eq 4);
+   on the support foot, its moment about the ankles smoothed inside each contact and the segment
+   accelerations reconciled with it; then Newton-Euler from the free ends inwards
+   (:mod:`sim.inverse`, eq 4);
 7. the metrics (:mod:`sim.metrics`).
 
 Bad input raises :class:`AnalysisInputError` with a message that names what is wrong.
@@ -23,8 +25,9 @@ import numpy as np
 
 from . import anthropometry as anth
 from .body import MODELS, Body, build_body, custom_body
-from .filters import DEFAULT_ORDER, lowpass, min_run_samples, residual_cutoff
-from .inverse import ExternalLoad, cross2, ground_reaction_leftover, joint_loads, joint_powers
+from .filters import DEFAULT_ORDER, finite_runs, lowpass, min_run_samples, residual_cutoff
+from .inverse import (ExternalLoad, cross2, ground_reaction_leftover, joint_loads, joint_powers,
+                      reconciled_accelerations)
 from .kinematics import (Kinematics, chain_lengths, length_warnings, marker_reads, measured_lengths,
                          optional_markers, segment_kinematics)
 from .metrics import jump_metrics
@@ -57,6 +60,14 @@ SUPPORT_DEPTH_M = 0.10
 SUPPORT_EDGE_PERIODS = 0.5
 #: Height scale (m) over which a foot's ground load moves from its lowest point to its others.
 LOW_POINT_SCALE_M = 0.005
+#: Without a force plate the ground's moment about the ankles is smoothed once more inside each
+#: contact, at this fraction of the markers' cut-off (:func:`_smoothed_ground_moment`).  It is
+#: the whole body's angular momentum rate about the ankle: the markers' noise, differentiated twice
+#: and carried by a metre of lever arm from the trunk, while the moment itself (the centre of
+#: pressure's lever times the load) changes slowly.  Measured on the simulator round trip
+#: (tests/analysis/test_simulator_round_trip.py, 16 noise draws, % of peak in the push), ankle of
+#: hominoid6 / segments12: 11.0 / 8.0 without, 4.5 / 4.3 at 0.7, 4.6 / 4.0 at 0.8, 5.4 / 4.3 at 1.0.
+GROUND_MOMENT_CUTOFF_FRACTION = 0.8
 
 
 class AnalysisInputError(ValueError):
@@ -288,8 +299,12 @@ class AnalysisResult:
     joint_power (n, J) W — the load of the proximal on the distal segment (for a custom chain the
     last "joint" is the root's proximal end, e.g. the hip of a leg).
     ground_force (n, 2) N and cop_x (n,) m: the total ground reaction on the body and its centre of
-    pressure (NaN while unloaded); ground_moment (n,) N m: its moment about the origin.  residual_force/_moment: what the root of a whole body is left
-    with (zero for perfect data; in flight a measure of data quality).
+    pressure (NaN while unloaded); ground_moment (n,) N m: its moment about the origin.
+    residual_force/_moment: what the root of a whole body is left with (zero for perfect data; in
+    flight a measure of data quality).
+    body_alpha_correction (n,) rad/s²: the whole-body angular acceleration added to the segments'
+    for the inverse dynamics where the ground reaction is the smoothed leftover
+    (:func:`sim.inverse.reconciled_accelerations`); zero elsewhere.  ``kinematics`` is as filtered.
     """
 
     model: str
@@ -314,6 +329,7 @@ class AnalysisResult:
     residual_moment: np.ndarray | None
     warnings: list[str]
     body_weight_n: float = 0.0
+    body_alpha_correction: np.ndarray | None = None
 
     def joint(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """(force (n, 2), moment (n,)) at the joint ``name``."""
@@ -338,7 +354,10 @@ class AnalysisResult:
                            "moment": _list(self.joint_moment[:, i]), "power": _list(self.joint_power[:, i])}
                        for i, j in enumerate(self.joints)},
             "ground_reaction": {"fx": _list(self.ground_force[:, 0]), "fy": _list(self.ground_force[:, 1]),
-                                "cop_x": _list(self.cop_x), "ground_y": self.ground_y},
+                                "cop_x": _list(self.cop_x), "ground_y": self.ground_y,
+                                "body_alpha_correction": _list(self.body_alpha_correction
+                                                               if self.body_alpha_correction is not None
+                                                               else np.zeros(self.t.size))},
             "points": {p: {"x": _list(v[:, 0]), "y": _list(v[:, 1])} for p, v in k.points.items()},
             "body_weight_n": self.body_weight_n,
             "contact": [bool(c) for c in self.contact],
@@ -563,11 +582,19 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
     report(0.7, "inverse dynamics")
 
     loads = list(measured)
+    com_acc, alpha, body_alpha = kin.com_acc, kin.alpha, np.zeros(n)
     if not opts.is_custom:
         support = [f for f in feet if f not in measured_segments]
         if support:
-            loads += _leftover_on_feet(body, kin, measured, {f: foot_contact[f] for f in support},
-                                       {f: foot_pts[f] for f in support})
+            support_contact = {f: foot_contact[f] for f in support}
+            leftover = _leftover_on_feet(body, kin, measured, support_contact, {f: foot_pts[f] for f in support})
+            ground_cutoff = GROUND_MOMENT_CUTOFF_FRACTION * cutoff
+            leftover, moment_change = _smoothed_ground_moment(body, kin, leftover, support_contact, ms.fs,
+                                                              ground_cutoff, opts.order)
+            com_acc, alpha, body_alpha = reconciled_accelerations(body, kin.com, kin.com_acc, kin.alpha,
+                                                                  kin.body_com, moment_change)
+            filt["ground_moment_cutoff_hz"] = ground_cutoff
+            loads += leftover
             both = np.sum([foot_contact[f] for f in support], axis=0) > 1
             if both.any():
                 warnings.append(f"both feet touch the ground in {int(both.sum())} frames without force data: "
@@ -578,7 +605,7 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
     joint_pts = np.stack([kin.points[j.name] for j in body.joints], axis=1) if body.joints else np.zeros((n, 0, 2))
     root = body.segments[0]
     root_pt = kin.points[root.tip] if opts.is_custom else kin.com[:, 0]
-    jl = joint_loads(body, kin.com, kin.com_acc, kin.alpha, joint_pts, root_pt, loads)
+    jl = joint_loads(body, kin.com, com_acc, alpha, joint_pts, root_pt, loads)
     powers = joint_powers(body, jl.moment, kin.omega)
     names = body.joint_names
     force, moment, power = jl.force, jl.moment, powers
@@ -614,7 +641,7 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
                           joint_force=force, joint_moment=moment, joint_power=power, ground_force=gf, ground_moment=gm, cop_x=cop,
                           ground_y=ground_y, contact=contact, phases=phases, metrics=metrics, filter=filt,
                           segment_lengths=seg_lengths, residual_force=residual_f, residual_moment=residual_m,
-                          warnings=warnings, body_weight_n=weight)
+                          warnings=warnings, body_weight_n=weight, body_alpha_correction=body_alpha)
 
 
 def _foot_contact(points: Mapping[str, np.ndarray], velocities: Mapping[str, np.ndarray], ground_y: float,
@@ -647,6 +674,35 @@ def _foot_supports(foot_low: np.ndarray, body_low: np.ndarray, ground_y: float) 
     with np.errstate(invalid="ignore"):
         out = (foot_low - body_low <= SUPPORT_FOOT_SPREAD_M) & (foot_low - ground_y < SUPPORT_DEPTH_M)
     return np.nan_to_num(out, nan=0.0).astype(bool)
+
+
+def _smoothed_ground_moment(body: Body, kin: Kinematics, loads: list[ExternalLoad],
+                            contact: Mapping[str, np.ndarray], fs: float, cutoff_hz: float,
+                            order: int) -> tuple[list[ExternalLoad], np.ndarray]:
+    """The leftover loads with their moment about the ankles low-passed inside each contact, and
+    the change of moment (n,) N m.
+
+    The reference point is the mean ankle of the feet in contact; the moment of all the feet's
+    loads about it is filtered (:func:`sim.filters.lowpass` at ``cutoff_hz``) over each stretch
+    with the same feet down (:data:`GROUND_MOMENT_CUTOFF_FRACTION`), the forces as they are.  The
+    change is shared by the feet in contact as the leftover is; the segment accelerations are then
+    reconciled with it (:func:`sim.inverse.reconciled_accelerations`).
+    """
+    ankle = {j.child: kin.points[j.name] for j in body.joints}
+    down = {e.segment: contact[e.segment].astype(float) for e in loads}
+    k = sum(down.values())
+    share = np.where(k > 0, 1.0 / np.maximum(k, 1.0), 0.0)
+    ref = sum(ankle[f] * (share * c)[:, None] for f, c in down.items())
+    about_ref = sum(cross2(e.point - ref, e.force) + e.moment for e in loads)
+    key = sum((2 ** i) * c.astype(int) for i, c in enumerate(down.values()))
+    smooth = np.array(about_ref, dtype=float)
+    for value in np.unique(key[key > 0]):
+        for a, b in finite_runs((key == value) & np.isfinite(about_ref)):
+            if b - a >= min_run_samples(order):
+                smooth[a:b] = lowpass(about_ref[a:b], fs, cutoff_hz, order)
+    change = np.nan_to_num(smooth - about_ref)
+    return [ExternalLoad(e.segment, e.force, e.point, e.moment + change * share * down[e.segment])
+            for e in loads], change
 
 
 def _leftover_on_feet(body: Body, kin: Kinematics, measured: list[ExternalLoad],

@@ -17,7 +17,9 @@ positive.
 
 :func:`ground_reaction_leftover` gives the load that the whole-body equations leave over during
 contact: put on the support foot, the solution from the free ends inwards is then the solution from
-the ground up, and the root residual vanishes.
+the ground up, and the root residual vanishes.  :func:`reconciled_accelerations` changes the
+segment accelerations as little as possible so that they ask the outside for a given, different
+moment (the leftover smoothed, :mod:`sim.analysis`), keeping the root residual zero.
 """
 from __future__ import annotations
 
@@ -134,6 +136,32 @@ def ground_reaction_leftover(body: Body, com: np.ndarray, com_acc: np.ndarray, a
         F = F - f
         H = H - cross2(np.nan_to_num(e.point), f) - np.nan_to_num(e.moment)
     return F, H - cross2(point, F)
+
+
+def reconciled_accelerations(body: Body, com: np.ndarray, com_acc: np.ndarray, alpha: np.ndarray,
+                             body_com: np.ndarray, moment_change: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Segment accelerations changed least so that the body asks ``moment_change`` more moment of the outside.
+
+    Minimising the kinetic-energy-weighted change Σ [m_i |δa_i|² + I_i δε_i²] subject to an
+    unchanged force equation, Σ m_i δa_i = 0, and a moment equation (about the body's CoM G) that
+    needs ΔM more, Σ [I_i δε_i + (C_i - G) × m_i δa_i] = ΔM, gives (Lagrange multipliers) a rigid
+    angular acceleration of the whole body about G:
+
+        δε_i = ω̇,   δa_i = ω̇ ẑ × (C_i - G),   ω̇ = ΔM / I_G,   I_G = Σ [I_i + m_i |C_i - G|²].
+
+    A least-squares reconciliation of the kinematics with the outside loads, as Kuo (1998, J Biomech
+    Eng 120:148) and Cahouët, Luc & David (2002, J Biomech 35:1507) make with force plates.
+    com: (n, S, 2) segment CoMs (m); com_acc (n, S, 2) m/s²; alpha (n, S) rad/s²; body_com (n, 2) m;
+    moment_change: (n,) ΔM (N m; NaN or 0: no change).
+    Returns ``(com_acc, alpha, ω̇ (n,) rad/s²)``.
+    """
+    m = body.masses
+    rel = com - body_com[:, None, :]
+    inertia_g = (body.inertias[None, :] + m[None, :] * np.sum(rel ** 2, axis=-1)).sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.nan_to_num(np.asarray(moment_change, dtype=float) / inertia_g, nan=0.0, posinf=0.0, neginf=0.0)
+    perp = np.stack([-rel[..., 1], rel[..., 0]], axis=-1)  # ẑ × (C_i - G)
+    return com_acc + w[:, None, None] * perp, alpha + w[:, None], w
 
 
 def joint_powers(body: Body, moment: np.ndarray, omega: np.ndarray) -> np.ndarray:

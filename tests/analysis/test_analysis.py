@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from sim.analysis import AnalysisInputError, Athlete, MarkerSet, analyse_markers, check_request, required_markers
+from sim.analysis import GROUND_MOMENT_CUTOFF_FRACTION, AnalysisInputError, Athlete, MarkerSet, analyse_markers, check_request, required_markers
 from sim.metrics import CONTRACT_METRICS
 
 from .conftest import contract_markers
@@ -89,7 +89,8 @@ def test_gaps_give_nulls_not_garbage(seg12):
     assert out["segments"]["forearm"]["angle"][140] is not None
     assert out["joints"]["elbow"]["moment"][150] is None  # the derivatives near the gap are null
     assert any("missing" in w for w in res.warnings)
-    assert out["filter"] == {"method": "given", "cutoff_hz": 12.0, "order": 2, "forces_filtered": False}
+    assert out["filter"] == {"method": "given", "cutoff_hz": 12.0, "order": 2, "forces_filtered": False,
+                             "ground_moment_cutoff_hz": pytest.approx(GROUND_MOMENT_CUTOFF_FRACTION * 12.0)}
 
 
 # ---------------------------------------------------------------------------------- bad input

@@ -61,7 +61,8 @@ def test_analysis_over_http(client, club, other_club, jump, drain, near_side):
                 headers=headers)
     drain()
     newest = client.get(f"/api/v1/jumps/{jid}/analysis", headers=headers).json()
-    assert newest["filter"] == {"method": "given", "cutoff_hz": 10.0, "order": 2, "forces_filtered": False}
+    assert newest["filter"] == {"method": "given", "cutoff_hz": 10.0, "order": 2, "forces_filtered": False,
+                                "ground_moment_cutoff_hz": pytest.approx(8.0)}
     listed = client.get(f"/api/v1/jumps/{jid}/analyses", headers=headers).json()
     assert listed["total"] == 2 and listed["items"][0]["id"] == newest["id"]
     again = client.get(f"/api/v1/jumps/{jid}/analysis", params={"analysis_id": first["id"]}, headers=headers).json()

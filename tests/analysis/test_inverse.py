@@ -46,3 +46,36 @@ def test_joint_power_sign():
     moment = np.array([[2.0]])
     omega = np.array([[0.5, 3.0]])  # a at 0.5 rad/s, b at 3 rad/s
     assert joint_powers(body, moment, omega)[0, 0] == pytest.approx(2.0 * 2.5)
+
+
+def test_reconciled_accelerations_are_the_least_change_that_closes_the_moment_equation():
+    """The rigid-rotation answer equals the general constrained least-squares solution."""
+    from sim.body import build_body
+    from sim.inverse import ground_reaction_leftover, reconciled_accelerations
+
+    body = build_body("segments12", mass_kg=70.0, height_m=1.8, sex="male")
+    rng = np.random.default_rng(3)
+    n, S = 5, len(body.segments)
+    com = rng.normal(0.0, 0.4, (n, S, 2)) + [0.0, 1.0]
+    com_acc = rng.normal(0.0, 5.0, (n, S, 2))
+    alpha = rng.normal(0.0, 50.0, (n, S))
+    m, inertia = body.masses, body.inertias
+    body_com = np.einsum("s,nsk->nk", m, com) / m.sum()
+    change = rng.normal(0.0, 30.0, n)
+    acc2, alpha2, w = reconciled_accelerations(body, com, com_acc, alpha, body_com, change)
+
+    F0, M0 = ground_reaction_leftover(body, com, com_acc, alpha, body_com)
+    F1, M1 = ground_reaction_leftover(body, com, acc2, alpha2, body_com)
+    assert np.allclose(F1, F0, atol=1e-9)              # the force equation is unchanged
+    assert np.allclose(M1 - M0, change, atol=1e-9)      # the moment equation asks ΔM more
+    for i in range(n):  # min Σ m|δa|² + I δε² under both constraints, by a KKT system
+        r = com[i] - body_com[i]
+        # unknowns x = (δa_1x, δa_1y, ..., δε_1, ...); constraint rows: Σ m δa_x, Σ m δa_y, moment
+        A = np.zeros((3, 3 * S))
+        A[0, 0:2 * S:2], A[1, 1:2 * S:2] = m, m
+        A[2, 0:2 * S:2], A[2, 1:2 * S:2], A[2, 2 * S:] = -m * r[:, 1], m * r[:, 0], inertia
+        W = np.diag(np.concatenate([np.repeat(m, 2), inertia]))
+        kkt = np.block([[2 * W, A.T], [A, np.zeros((3, 3))]])
+        x = np.linalg.solve(kkt, np.concatenate([np.zeros(3 * S), [0.0, 0.0, change[i]]]))[:3 * S]
+        assert np.allclose((acc2[i] - com_acc[i]).ravel(), x[:2 * S], atol=1e-9)
+        assert np.allclose(alpha2[i] - alpha[i], x[2 * S:], atol=1e-9)

@@ -11,37 +11,31 @@ the air 20 ms before landing.  The known loads are the simulator's joint torques
 tracking + range limits); with the corrected spring scheme the joint forces are central, so those
 are also the net moments about the marker.
 
-Measured (residual-analysis cut-off 18.6-18.9 Hz; RMS error over four noise draws, % of the
+Measured (residual-analysis cut-off 18.1-19.3 Hz; RMS error over sixteen noise draws, % of the
 joint's peak |moment| over push and flight; peaks 500 N m at the hip of hominoid6, 240 N m per hip
 of segments12):
 
 * noise-free film (100 Hz cut-off): every joint within 0.3 % in the push and in the flight: the
   analysis' Newton-Euler and the simulator agree, and the springs do not ring into the film
   (joint damping 0.1 of critical; raised to critical it changes none of these figures).
-  Noise-free at 25 Hz (the filter's distortion alone): 0.9-3.0 %.
-* with noise, in flight: 0.2-3.4 %, within the issue's 5 % (asserted), except the neck (below).
-* with noise, in the push (take-off contact): hip 4.4-5.1 %, knee 5.3-6.3 %, ankle 8.9-10.1 %,
-  shoulder and elbow 3.0-3.4 %.  **The issue's 5 % is not reached for the support leg**, for a
-  physical reason: without a force plate the ground reaction is what the whole body leaves over
-  (Σ m a), so the moments of the support leg carry the acceleration noise of every segment above
-  it times its lever arm — 0.5 mm of noise at the 19 Hz it allows leaves about 0.6 m/s² on the
-  trunk's CoM, 40 kg about a metre above the ankle: 20-35 N m, whatever the moment's size (the
-  ankle's peak is the smallest of the leg's, so its fraction is the largest).  Asserted there: 12 %
-  (the reachable), and 5 % for the noise-free film at 25 Hz.
-  Where the miss comes from (measured at the residual analysis' own 18.8 Hz): the filter alone
-  (noise-free film) leaves hip 4.1, knee 3.8, ankle 1.6 % in hominoid6 and 4.7, 3.9, 1.5 % in
-  segments12 (the push's moments drop by 300-400 N m within 10-15 ms as the knee meets its range
-  limit, above the cut-off); noise on the trunk's markers alone reproduces the whole noisy miss,
-  noise on the leg's or the arm's alone adds at most 0.8 points.  Tried, and worse: another global
-  cut-off (14-30 Hz: the knee never below 6.3 %), the trunk's accelerations smoothed further
-  (8-14 Hz: knee 9.6-21 %), the leftover ground force from the whole-body CoM at a lower cut-off
-  or put at the foot's low point without a free moment (the heel carries half the load for most
-  of the push: hip 12 %, knee 10 %), the leftover ground reaction smoothed inside the contact
-  (12-16 Hz: ankle 3.7-4.4 %, but hip and knee bottom-up 8-13 %), and blends of top-down and
-  bottom-up (the knee stays at 5.5 % and above): the errors of the two are the same trunk noise.
+  Noise-free at 25 Hz (the filter's distortion alone): 0.3-2.6 %.
+* with noise, in flight: 0.2-3.3 %, within the issue's 5 % (asserted), except the neck (below).
+* with noise, in the push (take-off contact), hominoid6 / segments12: hip 4.5 / 4.8, knee 4.1 /
+  4.4, ankle 4.6 / 4.1, shoulder and elbow 2.9-3.5 % — within the issue's 5 % (asserted; sets of
+  four draws range 3.4-5.2 %).  Without a force plate the ground reaction is what the whole body
+  leaves over (Σ m a), so the support leg's moments carry the acceleration noise of every segment
+  above it times its lever arm (0.6 m/s² on the trunk's CoM, 40 kg a metre above the ankle:
+  20-35 N m): taken as it is, the push missed by hip 5.0 / 5.3, knee 6.1 / 5.4 and ankle 11.0 /
+  8.0 %.  The analysis therefore smooths the leftover's moment about the ankles once more inside
+  the contact (at 0.8 of the markers' cut-off, :data:`sim.analysis.GROUND_MOMENT_CUTOFF_FRACTION`)
+  and reconciles the segment accelerations with it by the least change
+  (:func:`sim.inverse.reconciled_accelerations`); the filter's own share of the miss (noise-free
+  film at the residual analysis' 18.8 Hz) is hip 3.9 / 4.4, knee 3.6 / 3.7, ankle 2.4 / 2.5 %:
+  the push's moments change by 300-400 N m within 20-30 ms as the heel leaves the floor (the
+  two-point foot unloads its heel in 12 ms), above the cut-off.
 * the neck of segments12: the head's moments are small (peak 16 N m) and the head marker's noise
-  on its lever leaves 0.9-1.2 N m (5-7 %): asserted as under 1.5 N m.
-* CoM velocity: 0.4 % RMS of the take-off speed (asserted 1 %).  Take-off velocity: 0.2-0.6 %
+  on its lever leaves 0.85 N m in flight and 1.2 N m in the push (5-8 %): asserted as under 1.5 N m.
+* CoM velocity: 0.4 % RMS of the take-off speed (asserted 1 %).  Take-off velocity: 0.2-0.7 %
   against the exact instant the toes leave, and against the simulator's own take-off figure at
   the same 500 Hz (its first flight sample), both asserted 1 %; the take-off is found 0.7-1.1 ms
   late (asserted within 2 frames, 4 ms: gravity changes the vertical velocity by 0.8 % a frame).
@@ -59,7 +53,7 @@ from sim.simulation import AngleTracking, Ground, TorqueDrive, initial_state, jo
 
 FPS = 500.0
 NOISE_M = 0.0005
-DRAWS = 4  # noise realisations, one generator with a fixed seed
+DRAWS = 16  # noise realisations, one generator with a fixed seed
 PUSH_START_S = 0.3  # the body settles on the floor before
 PUSH_S = 0.2
 LEAD_S = 0.1  # film before the push
@@ -170,7 +164,7 @@ def test_noise_free_film_gives_back_the_simulated_moments(trial):
 
 
 def test_noise_free_film_at_a_noise_cut_off_keeps_the_push_within_5_percent(trial):
-    """The filter alone, at 25 Hz: the push's moments miss by 0.9-3.0 %."""
+    """The filter alone, at 25 Hz: the moments miss by 0.3-2.6 %."""
     res = trial.analyse(trial.markers, cutoff_hz=25.0)
     for j in trial.body.joint_names:
         assert trial.moment_rms([res], j, trial.push) < 0.05 * trial.peak[j], j
@@ -193,8 +187,8 @@ def test_noisy_film_moments_in_flight_within_5_percent(trial):
             assert err < 0.05 * trial.peak[j], (j, err / trial.peak[j])  # measured 0.2-3.4 %
 
 
-def test_noisy_film_moments_in_the_push_within_what_the_noise_allows(trial):
-    """Not the issue's 5 % for the support leg: it carries the whole body's noise (docstring)."""
+def test_noisy_film_moments_in_the_push_within_5_percent(trial):
+    """The support leg included: the leftover ground moment smoothed and reconciled (docstring)."""
     worst = 0.0
     for j in trial.body.joint_names:
         err = trial.moment_rms(trial.noisy, j, trial.push)
@@ -202,8 +196,19 @@ def test_noisy_film_moments_in_the_push_within_what_the_noise_allows(trial):
             assert err < 1.5, err
             continue
         worst = max(worst, err / trial.peak[j])
-        assert err < 0.12 * trial.peak[j], (j, err / trial.peak[j])  # measured 3.0-10.1 %
+        assert err < 0.05 * trial.peak[j], (j, err / trial.peak[j])  # measured 2.9-4.8 %
     assert worst > 0.02  # the noise shows: a check that the noise reached the analysis
+
+
+def test_noisy_film_keeps_the_body_equations_closed_in_the_push(trial):
+    """The smoothed ground load and the reconciled accelerations leave the trunk no residual."""
+    for res in trial.noisy[:4]:
+        inside = res.contact & np.isfinite(res.residual_moment)
+        assert inside.sum() > 50
+        assert np.abs(res.residual_moment[inside]).max() < 1e-6 * res.body_weight_n
+        assert np.abs(res.residual_force[inside]).max() < 1e-6 * res.body_weight_n
+        assert np.abs(res.body_alpha_correction[~res.contact]).max() == 0.0
+        assert 0.5 < np.sqrt(np.mean(res.body_alpha_correction[inside] ** 2)) < 10.0  # rad/s², measured 2-3
 
 
 def test_noisy_film_com_velocity_within_1_percent(trial):
