@@ -100,8 +100,8 @@ def test_com_path_from_noisy_markers_follows_the_simulated_jump(skating):
 @pytest.mark.parametrize("model", ["hominoid6", "segments12"])
 def test_long_jump_from_noisy_markers_follows_the_simulated_jump(model):
     """The foot sinks and slides on touching down: the contact is still found (from the CoM), and
-    the baseline follows the analysis and the simulator's own jump (measured 0.3-1.9 cm, 0.2-0.3°
-    over ten noise seeds; the skating jump 0.1-1.1 cm)."""
+    the baseline follows the analysis and the simulator's own jump (measured 0.1-2.0 cm, 0.2-0.3°
+    over ten noise seeds; the skating jump 0.1-2.8 cm, 0.2°)."""
     body, truth, analysis, baseline, run = filmed(model, "long_jump", seed=7)
     start, end = contact_dating_s(truth, analysis)
     assert abs(start) <= CONTACT_DATING_S and abs(end) <= CONTACT_DATING_S
