@@ -38,6 +38,12 @@ class Settings(BaseSettings):
         description="Endpoint of an S3-compatible store (MinIO: http://minio:9000). Credentials come from "
         "the usual AWS_ACCESS_KEY_ID / AWS_SECRET_ACCESS_KEY / AWS_DEFAULT_REGION variables.",
     )
+    s3_cache_dir: Path | None = Field(
+        None,
+        description="Where S3 clips read as files (frames, extraction) are kept for the next read. Default: data_dir/s3-cache.",
+    )
+    s3_cache_mb: int = Field(
+        4096, ge=0, description="Size of that cache (MiB); the least recently used copies go first; 0: no cache.")
     admin_key: str | None = Field(
         None,
         description="Operator key for POST /api/v1/clubs. Where unset, one is generated at first start, "
@@ -77,6 +83,11 @@ class Settings(BaseSettings):
     @property
     def is_sqlite(self) -> bool:
         return self.database_url.startswith("sqlite")
+
+    @property
+    def s3_cache_path(self) -> Path:
+        """The folder of the S3 read cache."""
+        return self.s3_cache_dir or self.data_dir / "s3-cache"
 
     @property
     def upload_tmp_dir(self) -> Path:

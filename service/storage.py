@@ -17,6 +17,7 @@ from typing import BinaryIO, Protocol
 from urllib.parse import unquote, urlparse
 
 from service.config import Settings
+from service.read_cache import ReadCache
 
 COPY_CHUNK = 1024 * 1024
 log = logging.getLogger(__name__)
@@ -143,14 +144,20 @@ class LocalStorage(_WholeReads):
 
 
 class S3Storage(_WholeReads):
-    """Objects in an S3 bucket (AWS, MinIO, ...) under an optional prefix."""
+    """Objects in an S3 bucket (AWS, MinIO, ...) under an optional prefix.
 
-    def __init__(self, bucket: str, prefix: str = "", *, endpoint_url: str | None = None, client=None):
+    cache: where :meth:`local_path` keeps its downloads for the next read of the same, unchanged
+    object (a frame request, then the extraction); ``None`` downloads each time.
+    """
+
+    def __init__(self, bucket: str, prefix: str = "", *, endpoint_url: str | None = None, client=None,
+                 cache: ReadCache | None = None):
         import boto3
 
         self.bucket = bucket
         self.prefix = prefix.strip("/")
         self.client = client or boto3.client("s3", endpoint_url=endpoint_url)
+        self.cache = cache
 
     def __repr__(self) -> str:
         return f"S3Storage(bucket={self.bucket!r}, prefix={self.prefix!r})"
@@ -197,8 +204,12 @@ class S3Storage(_WholeReads):
 
     def delete(self, key: str) -> None:
         self.client.delete_object(Bucket=self.bucket, Key=self._key(key))
+        if self.cache is not None:
+            self.cache.drop(self._cache_name(key))
 
     def delete_prefix(self, prefix: str) -> None:
+        if self.cache is not None:  # this machine's copies; other machines' go by their size limit
+            self.cache.drop(self._cache_name(prefix.rstrip("/")))
         full = self._key(prefix.rstrip("/")) + "/"
         paginator = self.client.get_paginator("list_objects_v2")
         for page in paginator.paginate(Bucket=self.bucket, Prefix=full):
@@ -220,31 +231,52 @@ class S3Storage(_WholeReads):
         """Objects in S3 have no local file."""
         return None
 
+    def _cache_name(self, key: str) -> str:
+        return f"{self.bucket}/{self._key(key)}"
+
+    def _download(self, key: str, path: Path) -> None:
+        from botocore.exceptions import ClientError
+
+        try:
+            self.client.download_file(self.bucket, self._key(key), str(path))
+        except ClientError as exc:
+            if self._missing(exc):
+                raise StorageError(f"no object {key!r}") from None
+            raise
+
     @contextlib.contextmanager
     def local_path(self, key: str) -> Iterator[Path]:
-        """Download to a temporary file, removed afterwards."""
+        """The object as a local file: the cache's copy where there is a cache (checked against the
+        object's ETag), else a temporary download removed afterwards."""
         suffix = PurePosixPath(key).suffix
-        fd, name = tempfile.mkstemp(prefix="jumplab-", suffix=suffix)
-        os.close(fd)
-        try:
+        if self.cache is not None:
             from botocore.exceptions import ClientError
 
             try:
-                self.client.download_file(self.bucket, self._key(key), name)
+                head = self.client.head_object(Bucket=self.bucket, Key=self._key(key))
             except ClientError as exc:
                 if self._missing(exc):
                     raise StorageError(f"no object {key!r}") from None
                 raise
+            with self.cache.local_copy(self._cache_name(key), head["ETag"], head["ContentLength"],
+                                       lambda path: self._download(key, path), suffix) as path:
+                yield path
+            return
+        fd, name = tempfile.mkstemp(prefix="jumplab-", suffix=suffix)
+        os.close(fd)
+        try:
+            self._download(key, Path(name))
             yield Path(name)
         finally:
             Path(name).unlink(missing_ok=True)
 
 
-def storage_from_url(url: str, *, s3_endpoint_url: str | None = None) -> Storage:
-    """``file:///abs/path`` (or a plain path) gives LocalStorage; ``s3://bucket/prefix`` S3Storage."""
+def storage_from_url(url: str, *, s3_endpoint_url: str | None = None, s3_cache: ReadCache | None = None) -> Storage:
+    """``file:///abs/path`` (or a plain path) gives LocalStorage; ``s3://bucket/prefix`` S3Storage
+    (reading through ``s3_cache`` where given)."""
     parsed = urlparse(url)
     if parsed.scheme == "s3":
-        return S3Storage(parsed.netloc, parsed.path, endpoint_url=s3_endpoint_url)
+        return S3Storage(parsed.netloc, parsed.path, endpoint_url=s3_endpoint_url, cache=s3_cache)
     if parsed.scheme == "file":
         return LocalStorage(Path(unquote(parsed.path)))
     if parsed.scheme == "":
@@ -253,8 +285,11 @@ def storage_from_url(url: str, *, s3_endpoint_url: str | None = None) -> Storage
 
 
 def storage_from_settings(settings: Settings) -> Storage:
-    """The storage the settings name (see ``storage_from_url``)."""
-    return storage_from_url(settings.storage_url, s3_endpoint_url=settings.s3_endpoint_url)
+    """The storage the settings name (see ``storage_from_url``), S3 reads cached as they say."""
+    cache = None
+    if settings.storage_url.startswith("s3://") and settings.s3_cache_mb > 0:
+        cache = ReadCache(settings.s3_cache_path, settings.s3_cache_mb * 1024**2)
+    return storage_from_url(settings.storage_url, s3_endpoint_url=settings.s3_endpoint_url, s3_cache=cache)
 
 
 def delete_after_commit(session, prefixes: list[str]) -> None:

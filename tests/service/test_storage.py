@@ -7,7 +7,9 @@ import socket
 
 import pytest
 
-from service.storage import LocalStorage, S3Storage, StorageError, check_key, storage_from_url
+from service.config import Settings
+from service.read_cache import ReadCache
+from service.storage import LocalStorage, S3Storage, StorageError, check_key, storage_from_settings, storage_from_url
 
 
 def _free_port() -> int:
@@ -46,12 +48,13 @@ def make_bucket(endpoint: str) -> str:
     return name
 
 
-@pytest.fixture(params=["local", "s3"])
+@pytest.fixture(params=["local", "s3", "s3_cached"])
 def storage(request, tmp_path):
     if request.param == "local":
         return LocalStorage(tmp_path / "store")
     endpoint = request.getfixturevalue("s3_env")
-    return storage_from_url(f"s3://{make_bucket(endpoint)}/some/prefix", s3_endpoint_url=endpoint)
+    cache = ReadCache(tmp_path / "cache", 64 * 1024**2) if request.param == "s3_cached" else None
+    return storage_from_url(f"s3://{make_bucket(endpoint)}/some/prefix", s3_endpoint_url=endpoint, s3_cache=cache)
 
 
 def test_round_trip(storage, tmp_path):
@@ -101,3 +104,64 @@ def test_storage_from_url(tmp_path):
     assert isinstance(s3, S3Storage) and s3.bucket == "bucket" and s3.prefix == "pre"
     with pytest.raises(ValueError):
         storage_from_url("ftp://x/y")
+
+
+class CountingDownloads:
+    """Wraps an S3 client's download_file to count the downloads."""
+
+    def __init__(self, client):
+        self.calls = 0
+        self._download = client.download_file
+        client.download_file = self
+
+    def __call__(self, *args, **kwargs):
+        self.calls += 1
+        return self._download(*args, **kwargs)
+
+
+def test_s3_file_reads_download_once_then_follow_a_change(s3_env, tmp_path):
+    cache = ReadCache(tmp_path / "cache", 1024**2)
+    storage = storage_from_url(f"s3://{make_bucket(s3_env)}/jl", s3_endpoint_url=s3_env, s3_cache=cache)
+    downloads = CountingDownloads(storage.client)
+    storage.put_bytes("clubs/1/jumps/2/clip.avi", b"first" * 100)
+    seen = []
+    for _ in range(3):
+        with storage.local_path("clubs/1/jumps/2/clip.avi") as path:
+            assert path.read_bytes() == b"first" * 100 and path.suffix == ".avi"
+            seen.append(path)
+        assert not path.exists()                       # the reader's own link is gone afterwards
+    assert downloads.calls == 1 and len(set(seen)) == 3 and cache.size_bytes() == 500
+    storage.put_bytes("clubs/1/jumps/2/clip.avi", b"second")   # a new ETag: read afresh
+    with storage.local_path("clubs/1/jumps/2/clip.avi") as path:
+        assert path.read_bytes() == b"second"
+    assert downloads.calls == 2
+    with pytest.raises(StorageError):
+        with storage.local_path("clubs/1/jumps/2/none.avi"):
+            pass
+    storage.delete_prefix("clubs/1")                   # a deleted jump leaves no copy on this machine
+    assert cache.size_bytes() == 0 and not storage.exists("clubs/1/jumps/2/clip.avi")
+
+
+def test_read_cache_keeps_its_size_dropping_the_least_recently_used(tmp_path):
+    cache = ReadCache(tmp_path / "cache", 250)
+
+    def read(name: str, size: int) -> bytes:
+        with cache.local_copy(name, "v1", size, lambda p: p.write_bytes(name[-1].encode() * size)) as path:
+            return path.read_bytes()
+
+    assert read("a", 100) == b"a" * 100
+    assert read("b", 100) == b"b" * 100
+    assert read("a", 100) == b"a" * 100                # a is now the most recently used
+    assert read("c", 100) == b"c" * 100                # 300 bytes > 250: b goes
+    kept = sorted(p.parent.name for p in cache.root.rglob("*") if p.is_file() and ".scratch" not in p.parts)
+    assert kept == ["a", "c"] and cache.size_bytes() == 200
+    assert read("d", 300) == b"d" * 300                # larger than the cache: read, never kept
+    assert cache.size_bytes() == 200 and not list((cache.root / ".scratch").iterdir())
+
+
+def test_settings_give_s3_a_read_cache_unless_sized_zero(tmp_path):
+    on = storage_from_settings(Settings(data_dir=tmp_path, storage_url="s3://b/p", s3_endpoint_url="http://127.0.0.1:1"))
+    assert isinstance(on, S3Storage) and on.cache is not None and on.cache.root == tmp_path / "s3-cache"
+    off = storage_from_settings(Settings(data_dir=tmp_path, storage_url="s3://b/p", s3_cache_mb=0,
+                                         s3_endpoint_url="http://127.0.0.1:1"))
+    assert off.cache is None
