@@ -27,9 +27,17 @@ class ClipInfo:
     container_fps: float
 
 
-def open_capture(path: str) -> cv2.VideoCapture:
-    """An opened ``cv2.VideoCapture`` on ``path`` (UnreadableClipError when OpenCV cannot open it)."""
-    cap = cv2.VideoCapture(str(path))
+def open_capture(path: str, decode_threads: int | None = None) -> cv2.VideoCapture:
+    """An opened ``cv2.VideoCapture`` on ``path`` (UnreadableClipError when OpenCV cannot open it).
+
+    decode_threads: FFmpeg's decoding threads; ``None`` leaves OpenCV's choice (as many as cores).
+    """
+    if decode_threads is None:
+        cap = cv2.VideoCapture(str(path))
+    else:
+        cap = cv2.VideoCapture(str(path), cv2.CAP_FFMPEG, [cv2.CAP_PROP_N_THREADS, int(decode_threads)])
+        if not cap.isOpened():  # a container FFmpeg does not take: any backend, its own threads
+            cap = cv2.VideoCapture(str(path))
     if not cap.isOpened():
         raise UnreadableClipError(f"OpenCV cannot open the clip {path}: is it a video file?")
     return cap
@@ -54,17 +62,22 @@ def frame_times(frames: int, capture_fps: float) -> np.ndarray:
 class FrameReader:
     """Iterates the frames ``start, start+1, ...`` of a clip, decoding ahead in a background thread.
 
-    OpenCV releases the GIL while decoding, so on two cores decoding and tracking overlap. At most
-    ``prefetch`` frames wait in memory. After iteration, ``container_ms`` holds the container's
-    timestamp of each frame read (ms), for the variable-frame-rate check.
+    OpenCV releases the GIL while decoding, so decoding and tracking overlap. FFmpeg decodes on
+    ``decode_threads`` threads, one by default: on its own the 800x600 MPEG-4 test clip decodes
+    at 1810 frames/s on one thread and 1880-2030 on two (1.33 cores busy), so one decoding thread
+    leaves the second core to the tracker (bench/markers.py). At most ``prefetch`` frames wait in
+    memory. After iteration, ``container_ms`` holds the container's timestamp of each frame read
+    (ms), for the variable-frame-rate check.
     """
 
-    def __init__(self, path: str, start: int = 0, stop: int | None = None, prefetch: int = 8):
+    def __init__(self, path: str, start: int = 0, stop: int | None = None, prefetch: int = 8,
+                 decode_threads: int | None = 1):
         self.path, self.start, self.stop, self.prefetch = str(path), start, stop, prefetch
+        self.decode_threads = decode_threads
         self.container_ms: list[float] = []
 
     def __iter__(self) -> Iterator[tuple[int, np.ndarray]]:
-        cap = open_capture(self.path)
+        cap = open_capture(self.path, self.decode_threads)
         if self.start:
             cap.set(cv2.CAP_PROP_POS_FRAMES, self.start)
         frames: queue.Queue = queue.Queue(maxsize=self.prefetch)
