@@ -109,9 +109,11 @@ def _filled(t: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 
 def _check_start_is_measured(t: np.ndarray, com: np.ndarray, t_start: float) -> None:
-    """Refuse a start between samples where the analysis has no centre of mass (markers missing)."""
-    i = int(np.clip(np.searchsorted(t, t_start), 1, t.size - 1))
-    if not np.isfinite(com[i - 1:i + 1]).all():
+    """Refuse a start where the analysis has no centre of mass (markers missing): on a sample, that
+    sample's; between two, both of theirs."""
+    i = int(np.clip(np.searchsorted(t, t_start, side="right"), 1, t.size - 1))  # t[i-1] <= t_start
+    around = com[i - 1:i] if t[i - 1] == t_start else com[i - 1:i + 1]
+    if not np.isfinite(around).all():
         ok = np.flatnonzero(np.isfinite(com).all(1))
         raise BaselineError(f"t_start = {t_start:g} s falls where the analysis has no centre of mass (markers "
                             f"missing there); start at or after {t[ok[0]]:g} s, where it is measured")

@@ -121,4 +121,7 @@ def test_a_start_where_the_analysis_has_no_centre_of_mass_is_refused():
         analysis["com"][k] = [None] * 10 + list(analysis["com"][k][10:n])
     with pytest.raises(BaselineError, match="no centre of mass"):
         from_analysis(body, analysis, t_start=analysis["t"][3])
-    from_analysis(body, analysis, t_start=analysis["t"][12])     # measured there: accepted
+    with pytest.raises(BaselineError, match="no centre of mass"):
+        from_analysis(body, analysis, t_start=0.5 * (analysis["t"][9] + analysis["t"][10]))
+    from_analysis(body, analysis, t_start=analysis["t"][10])     # the first sample measured: accepted
+    from_analysis(body, analysis, t_start=analysis["t"][12])

@@ -53,7 +53,10 @@ FRAMING = {
     # 8.2 m forwards: 770 px; past the landing (0.83 s), 451 frames. Not tested yet: extraction
     # 0.13-0.17 px RMS (1.4-1.8 mm), analysis CoM within 1.3 mm of the truth, but the baseline's run
     # ends 4.4-10.6 cm off the truth's CoM (joint angles 0.9-1.2 deg), the gap growing through the
-    # flight at about 0.1 m/s (a take-off velocity that far off; cause not traced yet)
+    # flight at about 0.1 m/s.  Traced: the hip is hidden for the record's first 7 frames, so the
+    # analysis dates the contact 16 ms late (at 1.6 body weights already) and the baseline starts at
+    # 14 ms, inside the impact, with its floor placed as if the foot were just touching: 0.4 body
+    # weights at the start against the truth's 1.6, the run's ground force lagging by about 8 ms
     "long_jump": Framing(0.0106, (28.0, 470.0), 0.9, MARKER_RADIUS_PX * 0.0065 / 0.0106,
                           seed_frame=12),    # the hanging wrist covers the hip marker for the first 9 frames
 }
