@@ -517,7 +517,12 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
         warnings.append(f"{gaps} frames have a marker missing: no filtering across a gap, and no "
                         "derivatives next to one")
     if opts.cutoff_hz is None:
-        ra = residual_cutoff(raw, ms.fs, opts.order)
+        # Winter's residual analysis judges the cut-off for his filter (2nd order, both ways); a
+        # sharper filter asked for is run at that cut-off (judged with its own response, the
+        # residual meets the noise lower down: 16-17 Hz instead of 18.7 at order 3-4 on the
+        # simulator round trip, and the joint moments miss by more; at the reference's cut-off they
+        # miss by less, tests/analysis/test_simulator_round_trip.py)
+        ra = residual_cutoff(raw, ms.fs, DEFAULT_ORDER)
         cutoff = ra.cutoff_hz
         filt = {"method": "residual_analysis", "cutoff_hz": cutoff, "order": opts.order,
                 "noise_rms_m": float(np.median(ra.noise_rms))}

@@ -32,7 +32,10 @@ class CustomModel(BaseModel):
 class FilterSpec(BaseModel):
     model_config = ConfigDict(extra="forbid")
     cutoff_hz: float | None = Field(None, description="Cut-off (Hz) of the low-pass; absent: residual analysis chooses it.")
-    order: int = Field(2, description="Order of one pass (the forward-backward result has twice that).")
+    order: int = Field(2, description="Order of one pass (the forward-backward result has twice that). Without "
+                                      "cutoff_hz the cut-off comes from residual analysis with the order-2 filter; "
+                                      "a higher order sharpens the filter at that cut-off (order 3 lowers the joint "
+                                      "moments' error on simulated jumps, see the README).")
     forces: bool = Field(True, description="Filter measured external forces with the same low-pass (van den Bogert & "
                                            "de Koning 1996: keeps impact artefacts out of the joint loads).")
 
