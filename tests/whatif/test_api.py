@@ -215,6 +215,14 @@ def test_skater3d_requests_go_to_the_3d_skater(client, club, drain):
     drain()
     res = finished(client, headers, r.json()["id"])["result"]
     assert res["model"] == "skater3d"
+    # the contract's shape, the names of an analysis (with z): a 3-D result compares field by field
+    n = len(res["t"])
+    assert {"t", "com", "segments", "joints", "metrics", "baseline_metrics"} <= set(res)
+    assert {"x", "y", "z", "vx", "vy", "vz"} <= set(res["com"]) and len(res["com"]["vz"]) == n
+    assert {"trunk", "upper_arm_left", "upper_arm_right"} <= set(res["segments"])
+    assert {"qw", "qx", "qy", "qz", "wx", "wy", "wz"} <= set(res["segments"]["trunk"])
+    assert all(set(j) == {"fx", "fy", "fz"} and len(j["fy"]) == n for j in res["joints"].values())
+    assert res["variations"] == {"pull_in_tightness": 1.0} and "variations_applied" in res
     # pulling the arms in tighter spins faster: more revolutions in the same flight
     assert res["metrics"]["revolutions"] > res["baseline_metrics"]["revolutions"]
     assert res["differences"]["revolutions"] > 0

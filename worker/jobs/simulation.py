@@ -321,15 +321,10 @@ def _result_3d(ctx: JobContext, p: Prepared) -> tuple[dict, dict, list[str]]:
     ctx.progress(0.85, "simulating the 3-D variant")
     run = skater3d.skater_jump(p.athlete["mass_kg"], p.athlete["height_m"], p.athlete["sex"], jump_type, rotations,
                                requested, **args)
-    listed = lambda a: [[float(x) for x in row] for row in a]  # noqa: E731
-    result = {"model": "skater3d", "jump_type": jump_type, "rotations": run.rotations, "t": [float(x) for x in run.t],
-              "com": {"x": [float(x) for x in run.com[:, 0]], "y": [float(x) for x in run.com[:, 1]],
-                      "z": [float(x) for x in run.com[:, 2]]},
-              "points": {k: listed(v) for k, v in run.points.items()},
-              "joints": {j: {"force": listed(f)} for j, f in run.joint_force_n.items()},
-              "spin_rate_rev_s": [float(x) for x in run.spin_rate_rev_s],
-              "metrics": dict(run.metrics), "baseline_metrics": dict(base.metrics),
-              "differences": metric_differences(base.metrics, run.metrics), "takeoff": dict(run.takeoff),
+    # the contract's shape (Skater3DResult.as_contract: com, segments, joints {fx, fy, fz}, points
+    # {x, y, z}, ...), with the baseline's metrics, the differences and the variations asked for
+    result = {**run.as_contract(), "baseline_metrics": dict(base.metrics),
+              "differences": metric_differences(base.metrics, run.metrics),
               "variations": requested, "variations_applied": dict(run.variations), **extra}
     return result, dict(base.metrics), []
 

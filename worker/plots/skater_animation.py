@@ -23,8 +23,8 @@ VIEWS = (("side view", 0, 1), ("from above", 0, 2))
 
 
 def _points(result: Mapping) -> dict[str, np.ndarray]:
-    """The result's named points as arrays (samples, 3), metres."""
-    return {name: np.asarray(p, float) for name, p in result["points"].items()}
+    """The result's named points (``{name: {"x", "y", "z"}}``) as arrays (samples, 3), metres."""
+    return {name: np.stack([np.asarray(p[k], float) for k in "xyz"], 1) for name, p in result["points"].items()}
 
 
 def _sampled(t: np.ndarray, points: Mapping[str, np.ndarray], times: np.ndarray) -> dict[str, np.ndarray]:
@@ -34,10 +34,10 @@ def _sampled(t: np.ndarray, points: Mapping[str, np.ndarray], times: np.ndarray)
 
 def skater_frames(result: Mapping, *, ghost: Mapping | None = None, slowdown: float = 3.0,
                   fps: float = 25.0, width: int = 720, height: int = 380, title: str = "") -> list[np.ndarray]:
-    """BGR frames (height, width, 3) of a ``skater3d`` result (the stored result's shape).
+    """BGR frames (height, width, 3) of a ``skater3d`` result (the stored result's, the contract's shape).
 
-    result, ghost: ``{"t": [...], "points": {name: [[x, y, z], ...]}, "spin_rate_rev_s"?: [...]}``
-        in metres and seconds; the ghost (baseline) is drawn grey behind.
+    result, ghost: ``{"t": [...], "points": {name: {"x": [...], "y": [...], "z": [...]}},
+        "spin_rate_rev_s"?: [...]}`` in metres and seconds; the ghost (baseline) is drawn grey behind.
     slowdown: frames are ``1 / (fps · slowdown)`` s of jump apart.
     """
     t = np.asarray(result["t"], float)
@@ -90,7 +90,8 @@ def skater_frames(result: Mapping, *, ghost: Mapping | None = None, slowdown: fl
 
 
 def skater_result_for_animation(run) -> dict:
-    """The part of a :class:`sim.skater3d.Skater3DResult` an animation draws, as plain lists."""
-    return {"t": run.t.tolist(), "points": {k: v.tolist() for k, v in run.points.items()},
+    """The part of a :class:`sim.skater3d.Skater3DResult` an animation draws, in the contract's shape."""
+    return {"t": run.t.tolist(), "points": {k: {a: v[:, i].tolist() for i, a in enumerate("xyz")}
+                                            for k, v in run.points.items()},
             "spin_rate_rev_s": run.spin_rate_rev_s.tolist()}
 
