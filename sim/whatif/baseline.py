@@ -183,11 +183,13 @@ def from_analysis(body: Body, analysis: Mapping[str, Any], *, t_start: float | N
     if t.size < 4 or np.any(np.diff(t) <= 0):
         raise BaselineError("the analysis needs at least 4 samples at increasing times")
     takeoff = _phase(analysis, "takeoff")
-    if t_start is None:
+    raw_com = np.stack([_series(com_src[k], f"com.{k}") for k in ("x", "y")], 1)
+    if t_start is None:  # before the take-off contact, and where the film has the CoM (not under a gap)
         t_start = max(float(t[0]), float(takeoff["t_start"]) - TOUCHDOWN_LEAD_S) if takeoff else float(t[0])
+        measured = t[np.isfinite(raw_com).all(1) & (t >= t_start)]
+        t_start = float(measured[0]) if measured.size else t_start
     if not (t[0] <= t_start <= t[-3]):
         raise BaselineError(f"t_start = {t_start:g} s is outside the analysed record ({t[0]:g} to {t[-3]:g} s)")
-    raw_com = np.stack([_series(com_src[k], f"com.{k}") for k in ("x", "y")], 1)
     _check_start_is_measured(t, raw_com, t_start)
     ang = np.stack([_filled(t, _series(segs[s]["angle"], f"the {s} angle")) for s in body.segment_names], 1)
     ang = np.unwrap(ang, axis=0)

@@ -125,3 +125,4 @@ def test_a_start_where_the_analysis_has_no_centre_of_mass_is_refused():
         from_analysis(body, analysis, t_start=0.5 * (analysis["t"][9] + analysis["t"][10]))
     from_analysis(body, analysis, t_start=analysis["t"][10])     # the first sample measured: accepted
     from_analysis(body, analysis, t_start=analysis["t"][12])
+    assert from_analysis(body, analysis).t_start == analysis["t"][10]   # by default: where it is measured
