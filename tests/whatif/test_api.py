@@ -300,6 +300,30 @@ def test_whole_chain_markers_analysis_simulation(client, club, athlete, jump, dr
     assert slow["metrics"]["horizontal_distance_m"] < fast["metrics"]["horizontal_distance_m"]
 
 
+def test_from_a_jump_whose_film_starts_with_a_marker_hidden(client, club, athlete, jump, drain):
+    """The hip under the forearm for the first 40 frames (null): no CoM there; the simulation from
+    the jump starts where the film has one (it failed with baseline_failed before)."""
+    _, headers = club
+    body = build_body("hominoid6", mass_kg=athlete["mass_kg"], height_m=athlete["height_m"], sex=athlete["sex"])
+    setup, _ = template_setup(body, "skating_jump")
+    film = simulate(setup, duration_s=0.8, output_hz=500.0).to_contract()
+    pts = result_points(body, film)
+    hidden = 40
+    markers = {"capture_fps": 500.0, "markers": {
+        n: {"t": film["t"], "x_m": [None if n == "hip" and i < hidden else float(v) for i, v in enumerate(p[:, 0])],
+            "y_m": [None if n == "hip" and i < hidden else float(v) for i, v in enumerate(p[:, 1])]}
+        for n, p in pts.items()}}
+    assert client.put(f"/api/v1/jumps/{jump['id']}/markers", headers=headers, json=markers).status_code == 201
+    client.post(f"/api/v1/jumps/{jump['id']}/analyses", headers=headers, json={"model": "hominoid6"})
+    drain()
+    r = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "from_jump": {"jump_id": jump["id"]},
+                               "animation": False, **SHORT})
+    drain()
+    done = finished(client, headers, r.json()["id"])
+    assert done["status"] == "succeeded", done
+    assert done["result"]["baseline"]["t_start"] >= film["t"][hidden]
+
+
 def test_a_variant_beyond_a_joint_range_fails_with_the_reason(client, club, athlete, drain):
     _, headers = club
     r = post(client, headers, {"model": "hominoid6", "athlete_id": athlete["id"], "template": "long_jump",
