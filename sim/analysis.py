@@ -66,7 +66,8 @@ LOW_POINT_SCALE_M = 0.005
 #: and carried by a metre of lever arm from the trunk, while the moment itself (the centre of
 #: pressure's lever times the load) changes slowly.  Measured on the simulator round trip
 #: (tests/analysis/test_simulator_round_trip.py, 16 noise draws, % of peak in the push), ankle of
-#: hominoid6 / segments12: 11.0 / 8.0 without, 4.5 / 4.3 at 0.7, 4.6 / 4.0 at 0.8, 5.4 / 4.3 at 1.0.
+#: hominoid6 / segments12: 11.0 / 8.0 without, 4.5 / 4.4 at 0.7, 4.6 / 4.1 at 0.8, 4.9 / 4.2 at
+#: 0.9, 5.4 / 4.5 at 1.0 (hip and knee within 0.1 of 4.5-4.9 and 4.1-4.5 throughout).
 GROUND_MOMENT_CUTOFF_FRACTION = 0.8
 
 
