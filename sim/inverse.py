@@ -160,7 +160,7 @@ def reconciled_accelerations(body: Body, com: np.ndarray, com_acc: np.ndarray, a
     inertia_g = (body.inertias[None, :] + m[None, :] * np.sum(rel ** 2, axis=-1)).sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         w = np.nan_to_num(np.asarray(moment_change, dtype=float) / inertia_g, nan=0.0, posinf=0.0, neginf=0.0)
-    perp = np.stack([-rel[..., 1], rel[..., 0]], axis=-1)  # ẑ × (C_i - G)
+    perp = np.nan_to_num(np.stack([-rel[..., 1], rel[..., 0]], axis=-1))  # ẑ × (C_i - G); w = 0 where unknown
     return com_acc + w[:, None, None] * perp, alpha + w[:, None], w
 
 

@@ -88,6 +88,8 @@ def test_gaps_give_nulls_not_garbage(seg12):
     assert out["segments"]["forearm"]["angle"][155] is None
     assert out["segments"]["forearm"]["angle"][140] is not None
     assert out["joints"]["elbow"]["moment"][150] is None  # the derivatives near the gap are null
+    assert not res.contact[145:165].any()                  # in flight the legs do not need the arm:
+    assert np.isfinite(res.joint("knee")[1][145:165]).all()  # their loads stay known through its gap
     assert any("missing" in w for w in res.warnings)
     assert out["filter"] == {"method": "given", "cutoff_hz": 12.0, "order": 2, "forces_filtered": False,
                              "ground_moment_cutoff_hz": pytest.approx(GROUND_MOMENT_CUTOFF_FRACTION * 12.0)}
