@@ -589,6 +589,7 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
 
     loads = list(measured)
     com_acc, alpha, body_alpha = kin.com_acc, kin.alpha, np.zeros(n)
+    unknown_ground = {}   # support foot -> frames in contact where the leftover is unknown (a gap)
     if not opts.is_custom:
         support = [f for f in feet if f not in measured_segments]
         if support:
@@ -601,6 +602,8 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
                                                                   kin.body_com, moment_change)
             filt["ground_moment_cutoff_hz"] = ground_cutoff
             loads += leftover
+            known = np.isfinite(kin.com_acc).all(axis=(1, 2)) & np.isfinite(kin.alpha).all(axis=1)
+            unknown_ground = {f: c & ~known for f, c in support_contact.items() if (c & ~known).any()}
             both = np.sum([foot_contact[f] for f in support], axis=0) > 1
             if both.any():
                 warnings.append(f"both feet touch the ground in {int(both.sum())} frames without force data: "
@@ -615,6 +618,10 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
     powers = joint_powers(body, jl.moment, kin.omega)
     names = body.joint_names
     force, moment, power = jl.force, jl.moment, powers
+    for foot, frames in unknown_ground.items():  # no ground load known: nor the loads it reaches
+        for k in _joints_to_root(body, foot):
+            force[frames, k], moment[frames, k], power[frames, k] = np.nan, np.nan, np.nan
+        jl.root_force[frames], jl.root_moment[frames] = np.nan, np.nan
     residual_f = residual_m = None
     if opts.is_custom:  # the root's proximal end is a joint of the athlete (e.g. the hip)
         names = names + [root.tip]
@@ -631,6 +638,8 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
                                 "unexplained: check the calibration, the frame rate and the marker tracks")
     gf = sum((e.force for e in loads), np.zeros((n, 2)))
     gm = sum((cross2(e.point, e.force) + e.moment for e in loads), np.zeros(n))
+    for frames in unknown_ground.values():
+        gf[frames], gm[frames] = np.nan, np.nan
     with np.errstate(invalid="ignore", divide="ignore"):
         cop = np.where(gf[:, 1] > 0.02 * weight, (gm + ground_y * gf[:, 0]) / gf[:, 1], np.nan)
     report(0.9, "metrics")
@@ -648,6 +657,17 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
                           ground_y=ground_y, contact=contact, phases=phases, metrics=metrics, filter=filt,
                           segment_lengths=seg_lengths, residual_force=residual_f, residual_moment=residual_m,
                           warnings=warnings, body_weight_n=weight, body_alpha_correction=body_alpha)
+
+
+def _joints_to_root(body: Body, segment: str) -> list[int]:
+    """Indices (``body.joints`` order) of the joints from ``segment`` up to the root segment."""
+    parent_joint = {j.child: k for k, j in enumerate(body.joints)}
+    out = []
+    while segment in parent_joint:
+        k = parent_joint[segment]
+        out.append(k)
+        segment = body.joints[k].parent
+    return out
 
 
 def _foot_contact(points: Mapping[str, np.ndarray], velocities: Mapping[str, np.ndarray], ground_y: float,

@@ -95,6 +95,27 @@ def test_gaps_give_nulls_not_garbage(seg12):
                              "ground_moment_cutoff_hz": pytest.approx(GROUND_MOMENT_CUTOFF_FRACTION * 12.0)}
 
 
+def test_a_gap_during_contact_leaves_the_support_leg_unknown_not_wrong(seg12):
+    """Without the arm's acceleration the ground reaction (what the body leaves over) is unknown:
+    so are the loads it reaches, the support leg's, while the free leg and the other arm stay known."""
+    _, sj, noisy = seg12
+    holed = dict(noisy)
+    holed["elbow"] = noisy["elbow"].copy()
+    holed["elbow"][60:70] = np.nan
+    res = analyse_markers(contract_markers(sj.t, holed, 500.0), ATHLETE,
+                          {"model": "segments12", "filter": {"cutoff_hz": 12.0}})
+    whole = analyse_markers(contract_markers(sj.t, noisy, 500.0), ATHLETE,
+                            {"model": "segments12", "filter": {"cutoff_hz": 12.0}})
+    assert res.contact[55:75].all()
+    for j in ("ankle", "knee", "hip"):                      # the support leg: null where the arm is
+        assert np.isnan(res.joint(j)[1][62:68]).all(), j
+        assert np.isfinite(res.joint(j)[1][40:55]).all(), j
+    assert np.isnan(res.ground_force[62:68]).all()
+    for j in ("knee_far", "shoulder_far"):                   # the free leg and the other arm: known
+        assert np.allclose(res.joint(j)[1][62:68], whole.joint(j)[1][62:68], atol=0.05 * np.abs(whole.joint(j)[1]).max()), j
+    json.dumps(res.to_contract(), allow_nan=False)           # nulls, not NaN, in the JSON
+
+
 # ---------------------------------------------------------------------------------- bad input
 
 def test_segments12_names_the_missing_far_side_markers(seg12):
