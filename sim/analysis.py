@@ -26,6 +26,7 @@ import numpy as np
 from . import anthropometry as anth
 from .body import MODELS, Body, build_body, custom_body
 from .filters import DEFAULT_ORDER, finite_runs, lowpass, min_run_samples, residual_cutoff
+from .hidden_joints import rebuilt_joint_markers
 from .inverse import (ExternalLoad, cross2, ground_reaction_leftover, joint_loads, joint_powers,
                       reconciled_accelerations)
 from .kinematics import (Kinematics, chain_lengths, length_warnings, marker_reads, measured_lengths,
@@ -105,6 +106,8 @@ class AnalysisOptions:
     external_forces: [{"segment", "t", "fx", "fy", "cop_x", "cop_y"?}].
     surface: "track" (a foot in contact is at rest) or "ice" (a blade in contact glides: only its
         vertical speed is small), for finding the contacts from the foot kinematics.
+    rebuild_hidden_joints: rebuild a joint marker where it is hidden from the two segments it joins
+        (:mod:`sim.hidden_joints`) instead of leaving a gap.
     """
 
     model: str | Mapping = "hominoid6"
@@ -115,6 +118,7 @@ class AnalysisOptions:
     filter_forces: bool = True
     external_forces: Sequence[Mapping] = ()
     surface: str = "track"
+    rebuild_hidden_joints: bool = False
 
     @classmethod
     def from_request(cls, body: Mapping | None) -> "AnalysisOptions":
@@ -151,10 +155,14 @@ class AnalysisOptions:
         ext = body.get("external_forces") or []
         for k, e in enumerate(ext):
             _check_external(e, k)
+        rebuild = body.get("rebuild_hidden_joints", False)
+        if not isinstance(rebuild, bool):
+            raise AnalysisInputError(f"rebuild_hidden_joints must be true or false, got {rebuild!r}",
+                                     "rebuild_hidden_joints")
         return cls(model=model, marker_map=dict(mm), segment_parameters=table,
                    cutoff_hz=None if cutoff is None else float(cutoff), order=order,
                    filter_forces=bool(filt.get("forces", True)), external_forces=list(ext),
-                   surface=surface)
+                   surface=surface, rebuild_hidden_joints=rebuild)
 
     @property
     def is_custom(self) -> bool:
@@ -512,6 +520,11 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
         if not np.isfinite(ms.xy[m]).all(axis=1).any():
             raise AnalysisInputError(f"marker {m!r} has no position in any frame; track it or leave it out "
                                      "of the model", f"markers.{m}")
+    if opts.rebuild_hidden_joints:
+        xy, rebuilt = rebuilt_joint_markers(probe, ms.xy)
+        ms = MarkerSet(ms.t, ms.fs, xy)
+        warnings += [f"marker {m!r} was hidden in {k} frames and rebuilt there from the two segments it "
+                     "joins (their lengths where all three are seen)" for m, k in rebuilt.items()]
     raw = np.concatenate([ms.xy[m] for m in used], axis=1)
     gaps = int((~np.isfinite(raw)).any(axis=1).sum())
     if gaps:

@@ -62,6 +62,9 @@ class AnalysisCreate(BaseModel):
     surface: Literal["track", "ice"] | None = Field(None, description="How contacts are found from the feet: "
                                                     "track (a foot in contact rests) or ice (a blade glides); "
                                                     "default from the jump type.")
+    rebuild_hidden_joints: bool = Field(False, description="Rebuild a joint marker (knee, hip, elbow, ...) where the "
+                                        "camera lost it from the two segments it joins, instead of leaving a gap "
+                                        "(the analysis warns where it did).")
     plot_time_s: float | None = Field(None, ge=0, allow_inf_nan=False,
                                       description="Instant (s from the first frame) of the stick figure with joint load "
                                                   "arrows, inside the record; default: the peak ground force, else take-off.")

@@ -33,6 +33,7 @@ def test_analysis_over_http(client, club, other_club, jump, drain, near_side):
     assert r.json()["error"]["code"] == "invalid_analysis" and "hip_far" in r.json()["error"]["message"]
     for bad in ({"model": "segments13"}, {"model": {"segments": []}},
                 {"model": "hominoid6", "filter": {"cutoff_hz": 400}},
+                {"model": "hominoid6", "rebuild_hidden_joints": "please"},
                 {"model": "hominoid6", "external_forces": [{"segment": "wing", "t": [0, 1], "fx": [0, 0],
                                                             "fy": [0, 0], "cop_x": [0, 0]}]}):
         r = client.post(f"/api/v1/jumps/{jid}/analyses", json=bad, headers=headers)
@@ -57,8 +58,8 @@ def test_analysis_over_http(client, club, other_club, jump, drain, near_side):
     assert png.status_code == 200 and png.headers["content-type"] == "image/png" and png.content[:4] == b"\x89PNG"
 
     # again with other options: both kept, the newest served
-    client.post(f"/api/v1/jumps/{jid}/analyses", json={"model": "hominoid6", "filter": {"cutoff_hz": 10}},
-                headers=headers)
+    client.post(f"/api/v1/jumps/{jid}/analyses", json={"model": "hominoid6", "filter": {"cutoff_hz": 10},
+                                                       "rebuild_hidden_joints": True}, headers=headers)
     drain()
     newest = client.get(f"/api/v1/jumps/{jid}/analysis", headers=headers).json()
     assert newest["filter"] == {"method": "given", "cutoff_hz": 10.0, "order": 2, "forces_filtered": False,

@@ -50,13 +50,10 @@ class Framing:
 FRAMING = {
     # 4.9 m forwards, 2.3 m up: 755 of the 800 px; past the landing (0.70 s), 401 frames
     "skating_jump": Framing(0.0065, (45.0, 470.0), 0.8, MARKER_RADIUS_PX),
-    # 8.2 m forwards: 770 px; past the landing (0.83 s), 451 frames. Not tested yet: extraction
-    # 0.13-0.17 px RMS (1.4-1.8 mm), analysis CoM within 1.3 mm of the truth, but the baseline's run
-    # ends 4.4-10.6 cm off the truth's CoM (joint angles 0.9-1.2 deg), the gap growing through the
-    # flight at about 0.1 m/s.  Traced: the hip is hidden for the record's first 7 frames, so the
-    # analysis dates the contact 16 ms late (at 1.6 body weights already) and the baseline starts at
-    # 14 ms, inside the impact, with its floor placed as if the foot were just touching: 0.4 body
-    # weights at the start against the truth's 1.6, the run's ground force lagging by about 8 ms
+    # 8.2 m forwards: 770 px; past the landing (0.83 s), 451 frames.  The hip is hidden under the
+    # hanging wrist for the record's first 7 frames: the analysis rebuilds it from the trunk and the
+    # thigh (rebuild_hidden_joints), else it has no CoM there, dates the contact 16 ms late and the
+    # baseline starts inside the impact, its run ending 4.4-10.6 cm off the truth's CoM
     "long_jump": Framing(0.0106, (28.0, 470.0), 0.9, MARKER_RADIUS_PX * 0.0065 / 0.0106,
                           seed_frame=12),    # the hanging wrist covers the hip marker for the first 9 frames
 }
@@ -159,7 +156,8 @@ def filmed_on_video(tmp_path, model: str, template: str):
 
     markers = {"capture_fps": RATE, "markers": {
         n: {"t": t, "x_m": js(xy_m[:, k, 0]), "y_m": js(xy_m[:, k, 1])} for k, n in enumerate(names)}}
-    analysis = analyse_markers(markers, a, {"model": model, "surface": spec.surface}).to_contract()
+    analysis = analyse_markers(markers, a, {"model": model, "surface": spec.surface,
+                                            "rebuild_hidden_joints": True}).to_contract()
     # the baseline starts at the touch-down, or at the first frame with the whole body in view (the
     # analysis has no CoM where a marker is null: the long jump's hip, under the wrist)
     com_seen = np.isfinite(np.array(analysis["com"]["x"], float))
@@ -169,10 +167,11 @@ def filmed_on_video(tmp_path, model: str, template: str):
     return body, truth, baseline, run, px_rms, seen
 
 
-@pytest.mark.parametrize("template", ["skating_jump"])
+@pytest.mark.parametrize("template", ["skating_jump", "long_jump"])
 def test_baseline_from_a_rendered_and_extracted_jump_follows_the_simulated_jump(tmp_path, template):
-    """Measured over four noise seeds: extraction 0.081-0.082 px RMS, CoM within 0.21-0.33 cm of the
-    truth's, joint angles 0.26-0.28 deg RMS; about 9 s (render 7 s, extraction 0.5 s)."""
+    """Measured over four noise seeds: skating jump extraction 0.081-0.082 px RMS, CoM within
+    0.25-0.33 cm of the truth's, joint angles 0.27-0.28 deg RMS; long jump 0.172-0.175 px, 0.40-0.98
+    cm, 0.89-0.98 deg (the hip rebuilt where the wrist hides it); about 9 s each (render 7 s)."""
     body, truth, baseline, run, px_rms, seen = filmed_on_video(tmp_path, "hominoid6", template)
     assert seen > 0.99 and px_rms < 0.3                    # the extraction found the markers, sub-pixel
     assert baseline.t_start == float(truth.t[0])          # from the touch-down: the whole take-off
