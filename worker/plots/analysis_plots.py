@@ -1,5 +1,6 @@
 """Pictures of an analysis (PNG bytes): the CoM path with its phases, joint angles, joint moments and
-forces over time, and the stick figure with its joint load arrows at one instant.
+forces over time, the ground reaction in body weights, and the stick figure with its joint load
+arrows at one instant.
 
 Every function takes the analysis JSON in the contract's shape (``GET /jumps/{id}/analysis``), so
 that a stored analysis can be drawn again without recomputing it.
@@ -17,7 +18,7 @@ import numpy as np  # noqa: E402
 
 PHASE_COLOURS = {"approach": "#9ecae1", "takeoff": "#fdae6b", "flight": "#c7e9c0", "landing": "#d9d9d9"}
 #: Plot names, as stored and served (``.../analysis/plots/<name>.png``).
-PLOT_NAMES = ("com_path", "joint_angles", "joint_moments", "joint_forces", "stick_figure")
+PLOT_NAMES = ("com_path", "joint_angles", "joint_moments", "joint_forces", "ground_reaction", "stick_figure")
 
 
 def _a(values) -> np.ndarray:
@@ -104,6 +105,43 @@ def joint_forces_png(analysis: Mapping[str, Any]) -> bytes:
     return _joint_curves_png(analysis, "force", "|force| (N)", "Joint reaction forces")
 
 
+def ground_reaction_source(analysis: Mapping[str, Any]) -> str:
+    """"estimated from the body's motion" (no force plate: the whole-body leftover) or "measured"."""
+    return "estimated from the body's motion" if "ground_moment_cutoff_hz" in analysis.get("filter", {}) else "measured"
+
+
+def peak_ground_reaction(analysis: Mapping[str, Any]) -> tuple[float, float] | None:
+    """(t s, body weights) of the largest vertical ground reaction, or None where there is none."""
+    fy = _a(analysis["ground_reaction"]["fy"])
+    if not np.isfinite(fy).any() or np.nanmax(fy) <= 0:
+        return None
+    i = int(np.nanargmax(fy))
+    return float(analysis["t"][i]), float(fy[i] / analysis["body_weight_n"])
+
+
+def ground_reaction_png(analysis: Mapping[str, Any]) -> bytes:
+    """The ground reaction on the body (body weights: vertical, horizontal) over time, phases shaded,
+    its vertical peak marked; titled with where it comes from (measured, or estimated)."""
+    t = _a(analysis["t"])
+    g, bw = analysis["ground_reaction"], analysis["body_weight_n"]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    _shade_phases(ax, analysis)
+    ax.plot(t, _a(g["fy"]) / bw, color="#08519c", lw=1.5, label="vertical")
+    ax.plot(t, _a(g["fx"]) / bw, color="#a63603", lw=1.5, label="horizontal (forward +)")
+    peak = peak_ground_reaction(analysis)
+    if peak is not None:
+        ax.plot(*peak, "ko")
+        ax.annotate(f"peak vertical {peak[1]:.1f} BW at {peak[0]:.3f} s", peak, textcoords="offset points",
+                    xytext=(6, -4))
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("ground reaction (body weights)")
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"Ground reaction, {ground_reaction_source(analysis)}")
+    fig.tight_layout()
+    return _png(fig)
+
+
 def stick_figure_png(analysis: Mapping[str, Any], t_s: float | None = None) -> bytes:
     """The body at ``t_s`` (default: take-off, else the peak ground force) with joint load arrows.
 
@@ -157,4 +195,4 @@ def analysis_plots(analysis: Mapping[str, Any]) -> dict[str, bytes]:
     """Every plot of :data:`PLOT_NAMES` as PNG bytes."""
     return {"com_path": com_path_png(analysis), "joint_angles": joint_angles_png(analysis),
             "joint_moments": joint_moments_png(analysis), "joint_forces": joint_forces_png(analysis),
-            "stick_figure": stick_figure_png(analysis)}
+            "ground_reaction": ground_reaction_png(analysis), "stick_figure": stick_figure_png(analysis)}
