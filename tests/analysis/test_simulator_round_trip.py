@@ -22,7 +22,8 @@ of segments12):
 * with noise, in flight: 0.2-3.3 %, within the issue's 5 % (asserted), except the neck (below).
 * with noise, in the push (take-off contact), hominoid6 / segments12: hip 4.5 / 4.8, knee 4.1 /
   4.4, ankle 4.6 / 4.1, shoulder and elbow 2.9-3.5 % — within the issue's 5 % (asserted; sets of
-  four draws range 3.4-5.2 %).  Without a force plate the ground reaction is what the whole body
+  four draws range 3.4-5.2 %, and three other seeds of sixteen draws put the worst joint at 4.5-5.1 %:
+  the 5 % holds on average, at its edge).  Without a force plate the ground reaction is what the whole body
   leaves over (Σ m a), so the support leg's moments carry the acceleration noise of every segment
   above it times its lever arm (0.6 m/s² on the trunk's CoM, 40 kg a metre above the ankle:
   20-35 N m): taken as it is, the push missed by hip 5.0 / 5.3, knee 6.1 / 5.4 and ankle 11.0 /
