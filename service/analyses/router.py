@@ -6,7 +6,7 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Query, Request, Response
 
 from service.analyses import service
-from service.analyses.schemas import AnalysisCreate
+from service.analyses.schemas import AnalysisCreate, AnalysisDocument
 from service.auth import CurrentClub
 from service.db import SessionDep
 from service.jobs.service import job_to_dict
@@ -31,7 +31,7 @@ def get_analyses(jump_id: int, club: CurrentClub, session: SessionDep, page: Pag
 
 
 @router.get("/analysis", summary="The jump's analysis (the newest unless analysis_id is given)",
-            responses={200: {"content": {"application/json": {}, "text/csv": {}}}})
+            responses={200: {"model": AnalysisDocument, "content": {"text/csv": {}}}})
 def get_analysis(jump_id: int, club: CurrentClub, session: SessionDep, request: Request,
                  analysis_id: AnalysisId = None,
                  format: Annotated[Literal["json", "csv"], Query(

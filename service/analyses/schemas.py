@@ -68,3 +68,88 @@ class AnalysisCreate(BaseModel):
     plot_time_s: float | None = Field(None, ge=0, allow_inf_nan=False,
                                       description="Instant (s from the first frame) of the stick figure with joint load "
                                                   "arrows, inside the record; default: the peak ground force, else take-off.")
+
+
+# ------------------------------------------------------------------------------------------------
+# The GET /analysis document, for the OpenAPI schema (documentation only: the stored JSON is served
+# as it is, and every list holds one value per frame of ``t``, null where it is not known)
+
+Series = list[float | None]
+
+
+class ComSeries(BaseModel):
+    model_config = ConfigDict(extra="allow")
+    x: Series = Field(description="Whole-body centre of mass (m), forward.")
+    y: Series = Field(description="Whole-body centre of mass (m), up.")
+    vx: Series = Field(description="Its velocity (m/s).")
+    vy: Series
+    ax: Series = Field(description="Its acceleration (m/s²).")
+    ay: Series
+
+
+class SegmentSeries(BaseModel):
+    model_config = ConfigDict(extra="allow")
+    tail: str = Field(description="The marker the segment's axis starts at.")
+    tip: str = Field(description="The marker it points to.")
+    angle: Series = Field(description="Segment angle (rad, counter-clockwise from +x).")
+    omega: Series = Field(description="Angular velocity (rad/s).")
+    alpha: Series = Field(description="Angular acceleration (rad/s²).")
+    com_x: Series = Field(description="Segment centre of mass (m).")
+    com_y: Series
+    mass_kg: float
+    inertia_kg_m2: float = Field(description="About the segment's CoM, sagittal axis.")
+    length_m: float
+
+
+class JointSeries(BaseModel):
+    model_config = ConfigDict(extra="allow")
+    fx: Series = Field(description="Force of the proximal on the distal segment (N).")
+    fy: Series
+    moment: Series = Field(description="Net joint moment on the distal segment (N m, counter-clockwise +).")
+    power: Series = Field(description="Joint power (W): moment × (distal − proximal angular velocity).")
+
+
+class GroundReactionSeries(BaseModel):
+    model_config = ConfigDict(extra="allow")
+    fx: Series = Field(description="Ground force on the body (N): measured, or what the body's motion leaves over.")
+    fy: Series
+    cop_x: Series = Field(description="Centre of pressure (m), null while unloaded.")
+    ground_y: float = Field(description="Height of the ground (m).")
+    body_alpha_correction: Series = Field(
+        description="Whole-body angular acceleration (rad/s²) the inverse dynamics added to reconcile the segments "
+                    "with the smoothed ground moment (no force plate); 0 elsewhere.")
+
+
+class PhaseSpan(BaseModel):
+    name: Literal["approach", "takeoff", "flight", "landing"]
+    t_start: float
+    t_end: float
+
+
+class AnalysisDocument(BaseModel):
+    """GET /api/v1/jumps/{id}/analysis: the analysis in the contract's shape."""
+
+    model_config = ConfigDict(extra="allow")
+    id: int
+    jump_id: int
+    job_id: int | None = Field(description="The job that computed it.")
+    created_at: str
+    options: dict = Field(description="The request it was computed with.")
+    model: str = Field(description="hominoid6, segments12 or custom.")
+    t: list[float] = Field(description="Frame times (s).")
+    com: ComSeries
+    segments: dict[str, SegmentSeries]
+    joints: dict[str, JointSeries] = Field(description="Contract joint names (hip, knee, ankle, ...; _far for the far side).")
+    ground_reaction: GroundReactionSeries
+    points: dict[str, dict[str, Series]] = Field(description="Every named point of the body, {x, y} (m).")
+    contact: list[bool] = Field(description="Per frame: some part of the body touches the ground.")
+    phases: list[PhaseSpan]
+    metrics: dict[str, float | dict[str, float | None] | None]
+    filter: dict[str, float | int | str | bool] = Field(
+        description="method (given | residual_analysis), cutoff_hz, order, noise_rms_m, forces_filtered, "
+                    "ground_moment_cutoff_hz (no force plate).")
+    segment_lengths: dict[str, dict[str, float]]
+    residual: dict[str, Series] | None = Field(None, description="What the root segment is left with (fx, fy, moment).")
+    body_weight_n: float
+    warnings: list[str]
+    plots: dict[str, str] = Field(description="Plot name -> URL of its PNG.")

@@ -4,6 +4,8 @@ import json
 import numpy as np
 import pytest
 
+from service.analyses.schemas import AnalysisDocument
+
 from .conftest import contract_markers
 
 
@@ -47,6 +49,8 @@ def test_analysis_over_http(client, club, other_club, jump, drain, near_side):
     done = client.get(f"/api/v1/jobs/{job.json()['job']['id']}", headers=headers).json()
     assert done["status"] == "succeeded", done
     first = client.get(f"/api/v1/jumps/{jid}/analysis", headers=headers).json()
+    documented = AnalysisDocument.model_validate(first)     # the OpenAPI schema holds the real document
+    assert set(first) <= set(AnalysisDocument.model_fields) and documented.ground_reaction.fy == first["ground_reaction"]["fy"]
     assert first["model"] == "hominoid6" and first["filter"]["method"] == "residual_analysis"
     assert len(first["t"]) == t.size and set(first["joints"]) == {"hip", "knee", "ankle", "shoulder", "elbow"}
     assert first["metrics"]["takeoff_time_s"] == pytest.approx(0.134, abs=0.03)
