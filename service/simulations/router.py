@@ -10,7 +10,7 @@ from service.auth import CurrentClub
 from service.db import SessionDep
 from service.pagination import PageDep
 from service.simulations import service
-from service.simulations.schemas import SimulationCreate
+from service.simulations.schemas import SimulationCreate, SimulationDocument
 from service.storage import delete_after_commit
 
 router = APIRouter(prefix="/simulations", tags=["simulations"])
@@ -34,7 +34,8 @@ def get_simulations(club: CurrentClub, session: SessionDep, request: Request, pa
     return page.wrap([service.simulation_to_dict(session, s, storage, with_result=False) for s in rows], total)
 
 
-@router.get("/{simulation_id}", summary="A simulation: status, job and, when done, its result")
+@router.get("/{simulation_id}", summary="A simulation: status, job and, when done, its result",
+            response_model=None, responses={200: {"model": SimulationDocument}})
 def get_simulation(simulation_id: int, club: CurrentClub, session: SessionDep, request: Request) -> dict:
     sim = service.get_simulation(session, club_id=club.id, simulation_id=simulation_id)
     return service.simulation_to_dict(session, sim, request.app.state.storage)

@@ -7,7 +7,7 @@ when the OpenAPI schema is generated, not at import: :mod:`sim` brings numba and
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -93,3 +93,50 @@ class SimulationCreate(BaseModel):
     optimise: Optimise | None = None
     output_rate_hz: float = Field(200.0, ge=10, le=2000, description="Samples per second of the stored result.")
     animation: bool = Field(True, description="Render the stick-figure animation (video and GIF).")
+
+
+# ------------------------------------------------------------------------------------------------
+# The GET /simulations/{id} document, for the OpenAPI schema (documentation only: the stored result
+# is served as it is; its lists hold one value per sample of ``t``)
+
+Series = list[float | None]
+
+
+class SimulationResultDocument(BaseModel):
+    """A finished simulation's result, with the names of an analysis (2-D: x, y; skater3d adds z)."""
+
+    model_config = ConfigDict(extra="allow")
+    model: str = Field(description="hominoid6, segments12 or skater3d.")
+    t: list[float] = Field(description="Sample times (s).")
+    com: dict[str, Series] = Field(description="Whole-body CoM: x, y (z) in m, vx, vy (vz) in m/s.")
+    segments: dict[str, dict[str, Series]] = Field(
+        description="Per segment: 2-D angle, omega, com_x, com_y; skater3d x, y, z, quaternion qw..qz, angular velocity wx..wz.")
+    joints: dict[str, dict[str, Series]] = Field(
+        description="Per joint: the force of the proximal on the distal segment fx, fy (fz) in N; 2-D also moment (N m).")
+    metrics: dict[str, Any] = Field(description="The analysis' metric names; skater3d adds revolutions and spin.")
+    baseline_metrics: dict[str, Any] = Field(description="The same metrics of the unvaried baseline.")
+    differences: dict[str, Any] = Field(description="metrics − baseline_metrics, metric by metric.")
+    variations: dict[str, Any] = Field(description="The variations asked for (a sweep's best merged in).")
+    rows: list[dict[str, Any]] | None = Field(None, description="A sweep's variants: {variations, metrics}.")
+    best: dict[str, Any] | None = Field(None, description="A sweep's best row by its objective.")
+
+
+class SimulationDocument(BaseModel):
+    """GET /api/v1/simulations/{id}."""
+
+    model_config = ConfigDict(extra="allow")
+    id: int
+    status: str = Field(description="queued, running, succeeded, failed or cancelled (its job's).")
+    job: dict[str, Any] | None
+    athlete_id: int
+    jump_id: int | None
+    model: str
+    request: dict[str, Any] = Field(description="The request as posted.")
+    created_at: str
+    warnings: list[str]
+    metrics: dict[str, Any] | None
+    baseline_metrics: dict[str, Any] | None
+    artifacts: dict[str, str] = Field(description="Artifact name -> URL (animation video and GIF, plots).")
+    pictures: Literal["ready", "pending", "failed", "none"] = Field(
+        description="The pictures (animation, plots): ready, pending (their job is yet to finish), failed, or none (no result yet).")
+    result: SimulationResultDocument | None = Field(None, description="Once the job has succeeded.")

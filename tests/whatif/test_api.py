@@ -7,6 +7,7 @@ from PIL import Image
 from sqlalchemy import func, select
 
 from service.models import Analysis, Job, MarkerSet, Simulation
+from service.simulations.schemas import SimulationDocument
 from sim.body import build_body
 from sim.whatif.baseline import template_setup
 from sim.whatif.engine import simulate
@@ -24,6 +25,8 @@ def finished(client, headers, sim_id):
     assert r.status_code == 200, r.text
     body = r.json()
     assert body["status"] == "succeeded", body["job"]
+    SimulationDocument.model_validate(body)                  # the OpenAPI schema holds the real document
+    assert set(body) <= set(SimulationDocument.model_fields)
     return body
 
 
