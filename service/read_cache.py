@@ -68,7 +68,7 @@ class ReadCache:
                     continue
             else:
                 raise OSError(f"could not keep a copy of {name!r} in {self.root} long enough to read it")
-            os.utime(copy)  # most recently used
+            os.utime(link)  # most recently used (the link is the copy's inode: safe if it was evicted since)
             yield link
         finally:
             link.unlink(missing_ok=True)
