@@ -66,6 +66,9 @@ class ReadCache:
                     break
                 except FileNotFoundError:  # evicted by another process in between: fetch again
                     continue
+                except OSError:            # a file system without hard links: a private copy
+                    shutil.copyfile(copy, link)
+                    break
             else:
                 raise OSError(f"could not keep a copy of {name!r} in {self.root} long enough to read it")
             os.utime(link)  # most recently used (the link is the copy's inode: safe if it was evicted since)
