@@ -165,3 +165,18 @@ def test_settings_give_s3_a_read_cache_unless_sized_zero(tmp_path):
     off = storage_from_settings(Settings(data_dir=tmp_path, storage_url="s3://b/p", s3_cache_mb=0,
                                          s3_endpoint_url="http://127.0.0.1:1"))
     assert off.cache is None
+
+
+def test_read_cache_without_hard_links_gives_private_copies(tmp_path, monkeypatch):
+    import service.read_cache as rc
+
+    def no_links(src, dst):
+        raise PermissionError("this file system has no hard links")
+
+    monkeypatch.setattr(rc.os, "link", no_links)
+    cache = ReadCache(tmp_path / "cache", 1000)
+    for _ in range(2):
+        with cache.local_copy("clip", "v1", 10, lambda p: p.write_bytes(b"0123456789")) as path:
+            assert path.read_bytes() == b"0123456789"
+        assert not path.exists()
+    assert cache.size_bytes() == 10
