@@ -120,11 +120,35 @@ def render_paths(path, paths_px: dict[str, np.ndarray], colours: dict[str, str],
     return truth
 
 
-def filmed_on_video(tmp_path, model: str, template: str):
-    """The simulator's jump (truth), the analysis of its markers extracted from the rendered clip,
-    the baseline run from it, and the extraction's pixel error (RMS, px) against the drawn centres."""
-    from worker.vision.extract import extract_markers
+@dataclass(frozen=True)
+class RenderedJump:
+    """A simulated jump drawn into a clip: the body, the simulator's result (the truth), the drawn
+    marker centres (frames, markers, 2) px in ``names`` order, and the camera's framing."""
 
+    body: object
+    spec: object
+    truth: object
+    names: list[str]
+    drawn: np.ndarray
+    framing: Framing
+
+    def seeds(self) -> dict[str, list[float]]:
+        """Clicks near each marker in the seed frame (a pixel off, as a user's)."""
+        f0 = self.framing.seed_frame
+        return {n: [float(v) for v in self.drawn[f0, k] + np.array([1.0, -1.0])] for k, n in enumerate(self.names)}
+
+    def extraction_request(self) -> dict:
+        """The body of POST /api/v1/jumps/{id}/extractions for this clip (colours, seeds, scale)."""
+        return {"markers": [{"name": n, "hsv_low": COLOURS[MARKER_COLOURS[n]][1][0],
+                             "hsv_high": COLOURS[MARKER_COLOURS[n]][1][1]} for n in self.names],
+                "seed_frame": self.framing.seed_frame, "seed_positions_px": self.seeds(),
+                "calibration": {"scale_m_per_px": self.framing.scale_m_per_px,
+                                "origin_px": list(self.framing.origin_px)}}
+
+
+def render_simulated_jump(clip, model: str = "hominoid6", template: str = "skating_jump") -> RenderedJump:
+    """A template jump of ``model`` simulated and drawn into an 800x600 Motion-JPEG clip at ``clip``
+    (500 frames/s) as the camera of :data:`FRAMING` sees it."""
     a = ATHLETES[model]
     body = build_body(model, mass_kg=a.mass_kg, height_m=a.height_m, sex=a.sex)
     setup, spec = template_setup(body, template)
@@ -134,14 +158,25 @@ def filmed_on_video(tmp_path, model: str, template: str):
     (ox, oy), s = cam.origin_px, cam.scale_m_per_px
     paths_px = {name: np.stack([ox + p[:, 0] / s, oy - p[:, 1] / s], 1) for name, p in world.items()}
     margin = cam.radius_px + 8                # a marker's drawing window stays inside the frame
-    assert all(np.all((p > margin) & (p < np.array([WIDTH, HEIGHT]) - margin))
-               for p in paths_px.values()), "the jump must fit in the frame"
-    clip = tmp_path / f"{model}_{template}.avi"
+    if not all(np.all((p > margin) & (p < np.array([WIDTH, HEIGHT]) - margin)) for p in paths_px.values()):
+        raise ValueError(f"the {template} of {model} does not fit in the frame")
     drawn = render_paths(clip, paths_px, MARKER_COLOURS, radius_px=cam.radius_px, floor_row=int(oy) + 8)
-    names = list(paths_px)
+    return RenderedJump(body, spec, truth, list(paths_px), drawn, cam)
+
+
+def filmed_on_video(tmp_path, model: str, template: str):
+    """The simulator's jump (truth), the analysis of its markers extracted from the rendered clip,
+    the baseline run from it, and the extraction's pixel error (RMS, px) against the drawn centres."""
+    from worker.vision.extract import extract_markers
+
+    a = ATHLETES[model]
+    clip = tmp_path / f"{model}_{template}.avi"
+    film = render_simulated_jump(clip, model, template)
+    body, spec, truth, names, drawn, cam = film.body, film.spec, film.truth, film.names, film.drawn, film.framing
+    s = cam.scale_m_per_px
     specs = [MarkerSpec(n, HsvRange.checked(*COLOURS[MARKER_COLOURS[n]][1])) for n in names]
     f0 = cam.seed_frame
-    seeds = {n: [float(v) for v in drawn[f0, k] + np.array([1.0, -1.0])] for k, n in enumerate(names)}
+    seeds = film.seeds()
     tracks = extract_markers(str(clip), specs, capture_fps=RATE, seed_frame=f0, seeds=seeds)
     assert tracks.frames == truth.t.size
     px_rms = float(np.sqrt(np.nanmean(np.sum((tracks.xy_px - drawn) ** 2, axis=2))))
