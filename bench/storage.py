@@ -30,20 +30,6 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-class CountingDownloads:
-    """Counts an S3 client's download_file calls and the bytes they fetch."""
-
-    def __init__(self, client):
-        self.calls, self.bytes, self._download = 0, 0, client.download_file
-        client.download_file = self
-
-    def __call__(self, bucket, key, filename, *args, **kwargs):
-        self.calls += 1
-        out = self._download(bucket, key, filename, *args, **kwargs)
-        self.bytes += os.path.getsize(filename)
-        return out
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1500, help="frames of the clip (default 1500)")
@@ -57,6 +43,7 @@ def main() -> None:
     from service.clips.frames import frame_png
     from service.read_cache import ReadCache
     from service.storage import S3Storage
+    from tests.service.test_storage import CountingDownloads
     from tests.vision.render import render_clip
 
     for k, v in (("AWS_ACCESS_KEY_ID", "bench"), ("AWS_SECRET_ACCESS_KEY", "bench"), ("AWS_DEFAULT_REGION", "us-east-1")):

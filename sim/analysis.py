@@ -631,10 +631,13 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
     powers = joint_powers(body, jl.moment, kin.omega)
     names = body.joint_names
     force, moment, power = jl.force, jl.moment, powers
+    gf = sum((e.force for e in loads), np.zeros((n, 2)))
+    gm = sum((cross2(e.point, e.force) + e.moment for e in loads), np.zeros(n))
     for foot, frames in unknown_ground.items():  # no ground load known: nor the loads it reaches
         for k in _joints_to_root(body, foot):
             force[frames, k], moment[frames, k], power[frames, k] = np.nan, np.nan, np.nan
         jl.root_force[frames], jl.root_moment[frames] = np.nan, np.nan
+        gf[frames], gm[frames] = np.nan, np.nan
     residual_f = residual_m = None
     if opts.is_custom:  # the root's proximal end is a joint of the athlete (e.g. the hip)
         names = names + [root.tip]
@@ -649,10 +652,6 @@ def analyse_markers(markers: Mapping | MarkerSet, athlete: Athlete | None, optio
             if rms > 0.1:
                 warnings.append(f"in flight the body's equations of motion leave {rms:.2f} body weights "
                                 "unexplained: check the calibration, the frame rate and the marker tracks")
-    gf = sum((e.force for e in loads), np.zeros((n, 2)))
-    gm = sum((cross2(e.point, e.force) + e.moment for e in loads), np.zeros(n))
-    for frames in unknown_ground.values():
-        gf[frames], gm[frames] = np.nan, np.nan
     with np.errstate(invalid="ignore", divide="ignore"):
         cop = np.where(gf[:, 1] > 0.02 * weight, (gm + ground_y * gf[:, 0]) / gf[:, 1], np.nan)
     report(0.9, "metrics")

@@ -76,25 +76,16 @@ class Joint:
     child_local: tuple[float, float]
 
 
-@dataclass(frozen=True)
-class Body:
-    """A planar multibody: segments ordered root first, each parent before its children."""
-
-    model: str
-    segments: tuple[Segment, ...]
-    joints: tuple[Joint, ...]
-    mass_kg: float
-    height_m: float | None = None
-    table: str | None = None
-    _index: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
+class NamedParts:
+    """What a body of named segments and joints answers, planar (:class:`Body`) or the skater's
+    (:class:`sim.skater3d.body3d.Body3D`): a frozen dataclass with the fields ``segments`` (each
+    with ``name`` and ``mass_kg``), ``joints`` (each with ``name``), ``mass_kg`` and ``_index``."""
 
     def __post_init__(self):
         object.__setattr__(self, "_index", {s.name: i for i, s in enumerate(self.segments)})
 
-    def segment(self, name: str) -> Segment:
-        return self.segments[self._index[name]]
-
     def index(self, name: str) -> int:
+        """Position of segment ``name`` in ``segments``."""
         return self._index[name]
 
     @property
@@ -106,6 +97,30 @@ class Body:
         return [j.name for j in self.joints]
 
     @property
+    def masses(self) -> np.ndarray:
+        return np.array([s.mass_kg for s in self.segments])
+
+    @property
+    def weight_n(self) -> float:
+        return self.mass_kg * 9.81
+
+
+@dataclass(frozen=True)
+class Body(NamedParts):
+    """A planar multibody: segments ordered root first, each parent before its children."""
+
+    model: str
+    segments: tuple[Segment, ...]
+    joints: tuple[Joint, ...]
+    mass_kg: float
+    height_m: float | None = None
+    table: str | None = None
+    _index: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
+
+    def segment(self, name: str) -> Segment:
+        return self.segments[self._index[name]]
+
+    @property
     def marker_names(self) -> list[str]:
         """Every named point, each once (the markers an analysis of this body reads)."""
         names: list[str] = []
@@ -114,16 +129,8 @@ class Body:
         return names
 
     @property
-    def masses(self) -> np.ndarray:
-        return np.array([s.mass_kg for s in self.segments])
-
-    @property
     def inertias(self) -> np.ndarray:
         return np.array([s.inertia_kg_m2 for s in self.segments])
-
-    @property
-    def weight_n(self) -> float:
-        return self.mass_kg * 9.81
 
 
 # --------------------------------------------------------------------------------------------

@@ -39,7 +39,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .. import anthropometry as anth
-from ..body import ANKLE_FROM_HEEL_FRACTION, ANKLE_HEIGHT_FRACTION
+from ..body import ANKLE_FROM_HEEL_FRACTION, ANKLE_HEIGHT_FRACTION, NamedParts
 
 #: de Leva (1996) Table 4 radii of gyration (r_sag, r_trans, r_long), fractions of segment length,
 #: for the rows :mod:`sim.anthropometry` uses (head VERT→CERV, trunk MIDS→MIDH, forearm EJC→WJC,
@@ -109,7 +109,7 @@ class Joint3D:
 
 
 @dataclass(frozen=True)
-class Body3D:
+class Body3D(NamedParts):
     """The skater: segments ordered root first (each parent before its children) and the joints."""
 
     segments: tuple[Segment3D, ...]
@@ -119,32 +119,10 @@ class Body3D:
     sex: str
     _index: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)
 
-    def __post_init__(self):
-        object.__setattr__(self, "_index", {s.name: i for i, s in enumerate(self.segments)})
-
-    def index(self, segment: str) -> int:
-        return self._index[segment]
-
-    @property
-    def segment_names(self) -> list[str]:
-        return [s.name for s in self.segments]
-
-    @property
-    def joint_names(self) -> list[str]:
-        return [j.name for j in self.joints]
-
-    @property
-    def masses(self) -> np.ndarray:
-        return np.array([s.mass_kg for s in self.segments])
-
     @property
     def moments(self) -> np.ndarray:
         """Principal moments (n, 3), kg m²."""
         return np.array([s.moments_kg_m2 for s in self.segments])
-
-    @property
-    def weight_n(self) -> float:
-        return self.mass_kg * 9.81
 
 
 # --------------------------------------------------------------------------------------------

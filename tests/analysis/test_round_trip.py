@@ -97,15 +97,15 @@ def test_ground_reaction_is_what_the_body_needs(trip):
     assert np.sqrt(np.mean(res.residual_force[sl][ballistic] ** 2)) < 0.05 * body.weight_n
 
 
-def test_with_a_force_plate_the_full_body_is_solved_from_the_ground_up(seg12):
-    """segments12, the support foot's ground force measured (the synthetic's exact one, on a plate)."""
+def exact_plate(body, sj, contact):
+    """The synthetic jump's exact ground load over ``contact`` as a force plate on the foot:
+    (F (n, 2) N, M (n,) N m about the origin, the request's ``external_forces``), its centre of
+    pressure the point of the force's line of action nearest the toe."""
     from sim.inverse import cross2
 
-    body, sj, noisy = seg12
     n = sj.t.size
-    F, M = ground_reaction_leftover(body, sj.com, sj.com_acc, sj.alpha, np.zeros((n, 2)))  # M about the origin
-    F, M = F * sj.contact[:, None], M * sj.contact
-    # a point on the force's line of action, the one nearest the toe (the plate's "centre of pressure")
+    F, M = ground_reaction_leftover(body, sj.com, sj.com_acc, sj.alpha, np.zeros((n, 2)))
+    F, M = F * contact[:, None], M * contact
     toe = sj.markers["toe"]
     size = np.hypot(F[:, 0], F[:, 1])
     safe = np.maximum(size, 1e-9)
@@ -113,6 +113,14 @@ def test_with_a_force_plate_the_full_body_is_solved_from_the_ground_up(seg12):
     cop = toe + s[:, None] * np.stack([-F[:, 1], F[:, 0]], 1) / safe[:, None]
     plate = [{"segment": "foot", "t": sj.t.tolist(), "fx": F[:, 0].tolist(), "fy": F[:, 1].tolist(),
               "cop_x": cop[:, 0].tolist(), "cop_y": cop[:, 1].tolist()}]
+    return F, M, plate
+
+
+def test_with_a_force_plate_the_full_body_is_solved_from_the_ground_up(seg12):
+    """segments12, the support foot's ground force measured (the synthetic's exact one, on a plate)."""
+    body, sj, noisy = seg12
+    n = sj.t.size
+    F, M, plate = exact_plate(body, sj, sj.contact)
     res = analyse_markers(MarkerSet.from_arrays(sj.t, noisy), Athlete(70.0, 1.80, "male"),
                           {"model": "segments12", "external_forces": plate})
     assert res.filter["forces_filtered"]
@@ -131,20 +139,10 @@ def test_hominoid6_with_a_force_plate_under_its_one_foot(trip):
     (as it should: same filter, consistent loads), so its loads are the exact loads seen through that
     filter (measured 0.2-1.5 % of the peak; against the unfiltered truth the step costs up to 6 %)."""
     from sim.filters import lowpass
-    from sim.inverse import cross2
 
     body, sj, res_leftover, _ = trip
     n = sj.t.size
-    c = res_leftover.contact
-    F, M = ground_reaction_leftover(body, sj.com, sj.com_acc, sj.alpha, np.zeros((n, 2)))  # M about the origin
-    F, M = F * c[:, None], M * c
-    toe = sj.markers["toe"]
-    size = np.hypot(F[:, 0], F[:, 1])
-    safe = np.maximum(size, 1e-9)
-    s = np.where(size > 1e-9, (cross2(toe, F) - M) / safe, 0.0)
-    cop = toe + s[:, None] * np.stack([-F[:, 1], F[:, 0]], 1) / safe[:, None]
-    plate = [{"segment": "foot", "t": sj.t.tolist(), "fx": F[:, 0].tolist(), "fy": F[:, 1].tolist(),
-              "cop_x": cop[:, 0].tolist(), "cop_y": cop[:, 1].tolist()}]
+    F, M, plate = exact_plate(body, sj, res_leftover.contact)
     rng = np.random.default_rng(5)
     noisy = {k: v + rng.normal(0, 0.0005, v.shape) for k, v in sj.markers.items()}
     res = analyse_markers(MarkerSet.from_arrays(sj.t, noisy), Athlete(70.0, 1.80, "male"),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import os
 import socket
 
 import pytest
@@ -107,16 +108,18 @@ def test_storage_from_url(tmp_path):
 
 
 class CountingDownloads:
-    """Wraps an S3 client's download_file to count the downloads."""
+    """Wraps an S3 client's download_file to count the downloads and the bytes they fetch
+    (also used by bench/storage.py)."""
 
     def __init__(self, client):
-        self.calls = 0
-        self._download = client.download_file
+        self.calls, self.bytes, self._download = 0, 0, client.download_file
         client.download_file = self
 
-    def __call__(self, *args, **kwargs):
+    def __call__(self, bucket, key, filename, *args, **kwargs):
         self.calls += 1
-        return self._download(*args, **kwargs)
+        out = self._download(bucket, key, filename, *args, **kwargs)
+        self.bytes += os.path.getsize(filename)
+        return out
 
 
 def test_s3_file_reads_download_once_then_follow_a_change(s3_env, tmp_path):
