@@ -139,10 +139,11 @@ def test_a_storage_outage_uses_up_no_attempt_and_loses_no_job(
         assert len(s.scalars(select(Analysis).where(Analysis.job_id == job_id)).all()) == 1
 
 
-#: The storage deadline of the test below (s): one its first drain (the S3 client's import and first
-#: refused connection included) cannot pass. 0.5 s did under load 10, and 2 s under load 14 (the
-#: first drain then claimed the job twice).
-INFRA_DEADLINE_S = 5.0
+#: The storage deadline of the test below (s). Each drain runs one attempt (``max_jobs=1``): a drain
+#: left to run claims the job again as soon as its ``worker_poll_s`` wait is over, and under load
+#: (the machine's other work slowing each refused connection past it) it did so twice, or ran until
+#: the deadline, whatever the deadline (0.5, 2 and 5 s each failed that way once).
+INFRA_DEADLINE_S = 1.0
 
 
 def test_a_job_waits_for_storage_until_its_deadline_then_fails_saying_why(
@@ -154,11 +155,11 @@ def test_a_job_waits_for_storage_until_its_deadline_then_fails_saying_why(
     for name, value in FAKE_AWS.items():
         monkeypatch.setenv(name, value)
     job_id = add_job("store", {"jump_id": seed["jump_id"], "log": str(tmp_path / "starts.log")}, max_attempts=1)
-    assert drain(settings) == 1
+    assert drain(settings, max_jobs=1) == 1
     job = job_row(job_id)
     assert (job.status, job.attempts) == ("queued", 0)  # waiting, its one attempt still to come
     time.sleep(INFRA_DEADLINE_S + 0.1)
-    assert drain(settings) == 1
+    assert drain(settings, max_jobs=1) == 1
     job = job_row(job_id)
     assert (job.status, job.error_code) == ("failed", "infrastructure_unavailable")
     assert "did not answer" in job.error_message and f"the limit is {INFRA_DEADLINE_S:g} s" in job.error_message
