@@ -120,9 +120,15 @@ def render_scene(
     throw_m_s: tuple[float, float] = (2.4, 5.0),
     h264_crf: int | None = None,
     container_fps: float | None = None,
+    display_rotation_deg: int = 0,
     seed: int = 3,
 ) -> DegradedClip:
-    """Render the scene to ``path`` (H.264 MP4 when ``h264_crf`` is given, else lossless FFV1 AVI)."""
+    """Render the scene to ``path`` (H.264 MP4 when ``h264_crf`` is given, else lossless FFV1 AVI).
+
+    ``display_rotation_deg`` (a multiple of 90, counter-clockwise, H.264 only) films it as a phone
+    held on its side: the stored frames are the scene turned the other way, and the container's
+    display matrix turns them back (ffmpeg's ``-display_rotation``), so that the scene and its truth
+    are what a player shows, upright."""
     names = list(names or MARKERS)
     frames = int(round(duration_s * capture_fps))
     rng = np.random.default_rng(seed)
@@ -167,7 +173,7 @@ def render_scene(
         canvas += 0.5
         images.append(np.clip(canvas, 0, 255, out=canvas).astype(np.uint8))
     whole = _whole(names, truth, visible, spots)
-    _write(Path(path), images, container_fps or capture_fps, h264_crf)
+    _write(Path(path), images, container_fps or capture_fps, h264_crf, display_rotation_deg)
     return DegradedClip(Path(path), names, float(capture_fps), truth, visible, whole)
 
 
@@ -227,7 +233,17 @@ def _whole(
     return whole
 
 
-def _write(path: Path, images: list[np.ndarray], fps: float, crf: int | None) -> None:
+def _write(path: Path, images: list[np.ndarray], fps: float, crf: int | None, rotation_deg: int = 0) -> None:
+    """Encode ``images`` to ``path``; with ``rotation_deg``, stored turned by it clockwise and the
+    display matrix turning them back (``render_scene``)."""
+    if rotation_deg % 360:
+        if crf is None or rotation_deg % 90:
+            raise ValueError("a display rotation is a multiple of 90 degrees, on an H.264 clip")
+        stored = path.with_name(path.stem + ".stored" + path.suffix)
+        _write(stored, [np.ascontiguousarray(np.rot90(image, -(rotation_deg // 90))) for image in images], fps, crf)
+        _ffmpeg("-display_rotation", str(rotation_deg), "-i", str(stored), "-c", "copy", str(path))
+        stored.unlink()
+        return
     if crf is None:
         writer = cv2.VideoWriter(str(path), cv2.VideoWriter.fourcc(*"FFV1"), fps, (WIDTH, HEIGHT))
         for image in images:
@@ -236,9 +252,10 @@ def _write(path: Path, images: list[np.ndarray], fps: float, crf: int | None) ->
         return
     import imageio_ffmpeg
 
+    height, width = images[0].shape[:2]
     gen = imageio_ffmpeg.write_frames(
         str(path),
-        (WIDTH, HEIGHT),
+        (width, height),
         fps=fps,
         codec="libx264",
         pix_fmt_in="bgr24",
@@ -250,6 +267,15 @@ def _write(path: Path, images: list[np.ndarray], fps: float, crf: int | None) ->
     for image in images:
         gen.send(np.ascontiguousarray(image))
     gen.close()
+
+
+def _ffmpeg(*args: str) -> None:
+    """Run the ``imageio-ffmpeg`` wheel's ffmpeg on ``args`` (overwriting, errors only)."""
+    import subprocess
+
+    import imageio_ffmpeg
+
+    subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error", *args], check=True)
 
 
 def scores(clip: DegradedClip, xy_px: np.ndarray, flagged: np.ndarray) -> dict[str, dict[str, float]]:

@@ -47,7 +47,7 @@ class QuantiserRecord:
 
     def note(self, row: int, quantisers: tuple[str, np.ndarray] | None, xy: np.ndarray) -> None:
         """Record frame ``row``: its ``quantisers`` (``yuv.block_quantisers``) under the markers'
-        centres ``xy`` (markers, 2) px (NaN: not found). Cheap: one compiled gather per frame."""
+        centres ``xy`` (markers, 2) px of the stored (decoded, unturned) frame (NaN: not found). Cheap: one compiled gather per frame."""
         if quantisers is None:
             return
         if row >= self.sample_qp.shape[0]:
@@ -205,11 +205,13 @@ def clip_compression(path: str, frames: int = COMPRESSION_SAMPLE_FRAMES) -> dict
 def quantisers_under(path: str, xy: np.ndarray, start: int = 0) -> QuantiserRecord:
     """A ``QuantiserRecord`` of the clip at ``path`` for the markers at ``xy`` (frames, markers, 2)
     px, frames ``start`` on, decoded once more by PyAV: for tracks read through OpenCV, whose frames
-    carry no quantisers, so that both readers give the same tracks. A clip of another codec than
-    :data:`LAG_MEASURED_CODEC` gets an empty record without being decoded."""
+    carry no quantisers, so that both readers give the same tracks. The positions are of the upright
+    picture, as OpenCV turns a clip with a display rotation; the blocks of the stored frame
+    (``yuv.stored_xy``). A clip of another codec than :data:`LAG_MEASURED_CODEC` gets an empty
+    record without being decoded."""
     import av
 
-    from vision.yuv import block_quantisers
+    from vision.yuv import block_quantisers, display_rotation_deg, stored_xy
 
     record = QuantiserRecord(xy.shape[0], xy.shape[1])
     try:
@@ -222,7 +224,8 @@ def quantisers_under(path: str, xy: np.ndarray, start: int = 0) -> QuantiserReco
                 if row >= xy.shape[0]:
                     break
                 if row >= start:
-                    record.note(row, block_quantisers(frame), xy[row])
+                    at = stored_xy(xy[row], display_rotation_deg(frame), frame.width, frame.height)
+                    record.note(row, block_quantisers(frame), at)
     except (av.FFmpegError, IndexError, OSError):
         pass
     return record

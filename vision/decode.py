@@ -7,6 +7,10 @@ BGR frames, for every clip PyAV cannot read that way and for whatever needs the 
 High-speed cameras often write 30 frames/s into the container while filming at 500, so frame times
 are ``t = frame / capture_fps`` and never the container's timestamps. The container's own timestamps
 are only read to warn about a variable frame rate.
+
+A clip whose container turns its frames for showing (a phone's portrait clip: ``display_rotation_deg``)
+is read upright by both: OpenCV turns each frame as it reads (``CAP_PROP_ORIENTATION_AUTO``, on by
+default, its width and height those of the turned frame), ``YuvReader`` turns the planes.
 """
 
 from __future__ import annotations
@@ -24,17 +28,20 @@ import numpy as np
 from sim.warning import warning
 from vision.compression import LAG_MEASURED_CODEC
 from vision.errors import UnreadableClipError
-from vision.yuv import YuvFrame, block_quantisers
+from vision.yuv import YuvFrame, block_quantisers, display_rotation_deg
 
 
 @dataclass(frozen=True)
 class ClipInfo:
-    """What the container says about a clip."""
+    """What the container says about a clip: ``width`` x ``height`` (px) of the upright picture,
+    ``rotation_deg`` the clockwise turn (0, 90, 180, 270) the display matrix gives the stored frames
+    to show them so (``yuv.display_rotation_deg``)."""
 
     frames: int
     width: int
     height: int
     container_fps: float
+    rotation_deg: int = 0
 
 
 def open_capture(path: str, decode_threads: int | None = None) -> cv2.VideoCapture:
@@ -64,6 +71,7 @@ def probe(path: str) -> ClipInfo:
             int(cap.get(cv2.CAP_PROP_FRAME_WIDTH)),
             int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT)),
             float(cap.get(cv2.CAP_PROP_FPS)),
+            max(int(cap.get(cv2.CAP_PROP_ORIENTATION_META)), 0) % 360,
         )
     finally:
         cap.release()
@@ -247,6 +255,12 @@ class YuvReader:
     that one, see ``yuv``); the caller then reads it with ``FrameReader``. After iteration,
     ``container_ms`` holds the container's timestamp of each frame read (ms).
 
+    A clip with a display rotation (``rotation_deg``, read from its first frame on opening) comes
+    upright, as OpenCV reads it: each plane is turned into an array of its own in the decoding
+    thread (``yuv_frame``), its 2x2 chroma blocks still under the same four pixels where the frame's
+    width and height are both even (``usable`` is False otherwise, and for a turn that is no
+    multiple of 90 degrees).
+
     An H.264 clip's frames carry their macroblocks' QP (``YuvFrame.quantisers``: FFmpeg's
     ``venc_params``, asked for H.264 only, the codec whose lag ``vision.compression`` measured).
     Several threads are frame threads (``frame_threads``, chosen on opening) where they keep those
@@ -273,6 +287,7 @@ class YuvReader:
         self.container_ms: list[float] = []
         self.reorder_depth, self.frame_threads = 0, False
         self.reordered_from: int | None = None
+        self.rotation_deg = 0
         try:
             with av.open(self.path) as container:
                 ctx = container.streams.video[0].codec_context
@@ -288,20 +303,26 @@ class YuvReader:
                     and ctx.height % 2 == 0
                     and ctx.color_range != 2
                 )  # 2: AVCOL_RANGE_JPEG (full range)
+                first = next(container.decode(video=0), None)
+                self.rotation_deg = 0 if first is None else display_rotation_deg(first)
+                if self.rotation_deg:
+                    self.usable = self.usable and self.rotation_deg in PLANE_TURNS and ctx.width % 2 == 0
         except (av.FFmpegError, IndexError, OSError):
             self.usable = False
 
     def decoding(self) -> dict:
         """How this reader decodes the clip, for the extraction's record: ``reader`` "pyav", FFmpeg's
         ``decode_threads``, whether they were ``frame_threads`` (else slice threads), the decoder's
-        ``reorder_depth`` on opening and ``reordered_from`` (the frame from which the clip was decoded
-        afresh on slice threads, None where nothing reordered; final once the frames were read)."""
+        ``reorder_depth`` on opening, ``reordered_from`` (the frame from which the clip was decoded
+        afresh on slice threads, None where nothing reordered; final once the frames were read) and
+        the planes' clockwise turn ``display_rotation_deg``."""
         return {
             "reader": "pyav",
             "decode_threads": self.decode_threads,
             "frame_threads": self.frame_threads,
             "reorder_depth": self.reorder_depth,
             "reordered_from": self.reordered_from,
+            "display_rotation_deg": self.rotation_deg,
         }
 
     def _decoded(self, container: av.container.InputContainer) -> Generator[tuple[int, YuvFrame, float], None, None]:
@@ -322,7 +343,8 @@ class YuvReader:
                 if quantisers:
                     ctx.options = {"export_side_data": "venc_params"}
                 if buffer is None:
-                    buffer = np.zeros((ctx.height, ctx.width, 3), np.uint8)
+                    upright = (ctx.width, ctx.height) if self.rotation_deg in (90, 270) else (ctx.height, ctx.width)
+                    buffer = np.zeros((*upright, 3), np.uint8)
                 frames = container.decode(stream)
                 index = 0
                 while self.stop is None or index < self.stop:
@@ -333,7 +355,7 @@ class YuvReader:
                     if guarded and ctx.reorder_depth:
                         break
                     if index >= start:
-                        image = yuv_frame(frame, buffer, quantisers)
+                        image = yuv_frame(frame, buffer, quantisers, self.rotation_deg)
                         yield index, image, 1000.0 * frame.time if frame.time is not None else np.nan
                     index += 1
                 else:
@@ -351,23 +373,39 @@ class YuvReader:
             decoding.close()  # the decoding thread has ended: the clip is closed now, wherever it stopped
 
 
-def yuv_frame(frame: av.VideoFrame, buffer: np.ndarray, quantisers: bool = True) -> YuvFrame:
+#: ``cv2.rotate``'s code for each clockwise turn (degrees) of a frame's planes (``yuv_frame``).
+PLANE_TURNS = {90: cv2.ROTATE_90_CLOCKWISE, 180: cv2.ROTATE_180, 270: cv2.ROTATE_90_COUNTERCLOCKWISE}
+
+
+def yuv_frame(frame: av.VideoFrame, buffer: np.ndarray, quantisers: bool = True, rotation_deg: int = 0) -> YuvFrame:
     """The planes of a decoded yuv420p PyAV frame (views, no copy) with the BGR ``buffer`` and, with
     ``quantisers``, the blocks' quantisers (``yuv.block_quantisers``: where the decoder was asked to
     export them, see ``YuvReader``; looking for side data that is not there costs 10 us a frame).
 
     Each plane is one ``np.ndarray`` over the plane's buffer, its rows ``line_size`` bytes apart
     (padded beyond the width): 8 us a frame where ``frombuffer`` + ``reshape`` + a slice of each cost
-    16 (on the bench's 800x600 frames, load 5), in the decoding thread, holding the GIL."""
+    16 (on the bench's 800x600 frames, load 5), in the decoding thread, holding the GIL.
+
+    With ``rotation_deg`` (clockwise, a key of :data:`PLANE_TURNS`; the frame's width and height
+    even) each plane is turned into a new C-contiguous array by ``cv2.rotate`` (the GIL released),
+    the ``buffer`` being of the turned size: the frame upright, as OpenCV reads it, pixel for pixel
+    (converting and turning commute where each 2x2 block of pixels turns onto one). The quantisers
+    stay of the stored frame (``YuvFrame.stored_xy``)."""
     h = frame.height
     y, u, v = frame.planes
-    return YuvFrame(
+    planes = (
         np.ndarray((h, y.line_size), np.uint8, memoryview(y)),
         np.ndarray((h // 2, u.line_size), np.uint8, memoryview(u)),
         np.ndarray((h // 2, v.line_size), np.uint8, memoryview(v)),
-        buffer,
-        block_quantisers(frame) if quantisers else None,
     )
+    if rotation_deg:
+        turn, w = PLANE_TURNS[rotation_deg], frame.width
+        planes = (
+            cv2.rotate(planes[0][:, :w], turn),
+            cv2.rotate(planes[1][:, : w // 2], turn),
+            cv2.rotate(planes[2][:, : w // 2], turn),
+        )
+    return YuvFrame(*planes, buffer, block_quantisers(frame) if quantisers else None, rotation_deg)
 
 
 def iter_frames_backwards(path: str, start: int, stop: int = 0, chunk: int = 24) -> Iterator[tuple[int, np.ndarray]]:

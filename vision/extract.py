@@ -55,7 +55,9 @@ class MarkerTracks:
     warnings: list[dict] = field(default_factory=list)  # sim.warning objects
     uncertain: np.ndarray | None = None  # (frames, markers) bool: measured, but off its neighbours' path
     quantisers: QuantiserRecord | None = None  # the blocks' quantisers under the markers (forwards from the seed)
-    decoding: dict = field(default_factory=dict)  # how the forward pass decoded the clip (``YuvReader.decoding``)
+    # how the forward pass decoded the clip (``YuvReader.decoding``), and the display matrix's
+    # clockwise turn of the stored frames, ``display_rotation_deg`` (positions are of the turned picture)
+    decoding: dict = field(default_factory=dict)
 
     @property
     def frames(self) -> int:
@@ -248,7 +250,7 @@ def _track_forwards(
                 found = found.resized(2 * found.frames)
             tracker.step(frame, found, index)
             if isinstance(frame, YuvFrame):
-                quantisers.note(index, frame.quantisers, found.xy[index])
+                quantisers.note(index, frame.quantisers, frame.stored_xy(found.xy[index]))
             ticker.tick()
         last = seed_frame + len(reader.container_ms)
     finally:
@@ -420,5 +422,5 @@ def extract_markers(
         _track_warnings(specs, filled, info, forward, ambiguous, start, stop),
         uncertain,
         quantisers,
-        forward.reader.decoding(),
+        {"display_rotation_deg": info.rotation_deg, **forward.reader.decoding()},
     )

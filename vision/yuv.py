@@ -28,6 +28,11 @@ FFmpeg's decoder, opened with ``export_side_data=venc_params``, attaches to each
 block's offset from it. H.264 gives one QP (0-51, the quantiser step doubling every 6) per 16x16
 macroblock; MPEG-1/2 and MPEG-4 Part 2 give their ``qscale`` (1-31) per macroblock, on a scale of
 their own; VP9 only a frame's ``qindex`` (no blocks), HEVC and MJPEG nothing.
+
+A phone filming upright stores its sensor's frames on their side, with a display matrix in the
+container that turns them for showing (``display_rotation_deg``). OpenCV turns them as it reads
+(``CAP_PROP_ORIENTATION_AUTO``, on by default), so every pixel position of JumpLab is of the turned,
+upright picture; the quantisers' blocks are of the stored frame (``stored_xy`` takes a position there).
 """
 
 from __future__ import annotations
@@ -109,6 +114,33 @@ def yuv420_grid_to_bgr_into(bgr, y_plane, u_plane, v_plane, x0, y0, x1, y1, stri
             bgr[y, x, 0], bgr[y, x, 1], bgr[y, x, 2] = b, g, r
 
 
+def display_rotation_deg(frame: av.VideoFrame) -> int:
+    """The clockwise turn (degrees, 0-359) that the frame's display matrix gives it for showing, as
+    OpenCV turns it (``CAP_PROP_ORIENTATION_META``) and as a phone's portrait clip carries it (90: the
+    stored frame's left edge is shown at the top). PyAV's ``rotation`` counts counter-clockwise
+    (ffmpeg's ``-display_rotation``, so ``-display_rotation 90`` gives 270 here)."""
+    return -int(frame.rotation) % 360
+
+
+def stored_xy(xy: np.ndarray, rotation_deg: int, stored_width: int, stored_height: int) -> np.ndarray:
+    """Positions ``xy`` (..., 2) px of the upright picture (the stored frame of ``stored_width`` x
+    ``stored_height`` px turned clockwise by ``rotation_deg``, a multiple of 90) in the stored frame,
+    pixel centres at integers in both (``xy`` itself where nothing is turned)."""
+    x, y = xy[..., 0], xy[..., 1]
+    turn = rotation_deg % 360
+    if turn == 90:  # the stored frame's left column is shown as the top row
+        x, y = y, stored_height - 1 - x
+    elif turn == 180:
+        x, y = stored_width - 1 - x, stored_height - 1 - y
+    elif turn == 270:
+        x, y = stored_width - 1 - y, x
+    elif turn:
+        raise ValueError(f"a turn of {rotation_deg} degrees is no multiple of 90")
+    else:
+        return xy
+    return np.stack([x, y], axis=-1)
+
+
 #: Bytes from the start of an ``AVVideoBlockParams`` to its ``delta_qp`` (after ``src_x``, ``src_y``,
 #: ``w``, ``h``, four ``int``s: libavutil/video_enc_params.h, FFmpeg 4.4 to 8).
 _BLOCK_DELTA_QP_OFFSET = 16
@@ -143,7 +175,8 @@ class YuvFrame:
     """One decoded frame: its Y, U, V planes (uint8, 4:2:0) and a BGR buffer of its size that holds
     the converted pixels only where ``convert`` was asked for (elsewhere: whatever was there, from
     an earlier frame sharing the buffer). Read ``buffer`` only where converted. ``quantisers``:
-    ``block_quantisers`` of the decoded frame, None where the codec exports none."""
+    ``block_quantisers`` of the decoded frame, None where the codec exports none; of the stored
+    frame where the planes were turned clockwise by ``rotation_deg`` (``decode.yuv_frame``)."""
 
     def __init__(
         self,
@@ -152,9 +185,19 @@ class YuvFrame:
         v_plane: np.ndarray,
         buffer: np.ndarray,
         quantisers: tuple[str, np.ndarray] | None = None,
+        rotation_deg: int = 0,
     ):
         self.y, self.u, self.v, self.buffer = y_plane, u_plane, v_plane, buffer
-        self.quantisers = quantisers
+        self.quantisers, self.rotation_deg = quantisers, rotation_deg
+
+    def stored_xy(self, xy: np.ndarray) -> np.ndarray:
+        """Positions ``xy`` (..., 2) px of this (upright) frame in the stored frame, where its
+        ``quantisers``' blocks are (``stored_xy``; ``xy`` itself where the planes were not turned)."""
+        if not self.rotation_deg:
+            return xy
+        height, width = self.buffer.shape[:2]
+        stored = (height, width) if self.rotation_deg in (90, 270) else (width, height)
+        return stored_xy(xy, self.rotation_deg, *stored)
 
     @property
     def shape(self) -> tuple[int, int, int]:

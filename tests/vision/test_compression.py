@@ -228,4 +228,4 @@ def test_the_extraction_records_how_its_reader_decoded_the_clip(
     assert tracks.decoding["frame_threads"] and tracks.decoding["reorder_depth"] == 0
     assert 0 < tracks.decoding["reordered_from"] < tracks.frames
     opencv = extract_markers(path, specs, capture_fps=60, seeds=request["seed_positions_px"], decoder="opencv")
-    assert opencv.decoding == {"reader": "opencv", "decode_threads": 1}
+    assert opencv.decoding == {"reader": "opencv", "decode_threads": 1, "display_rotation_deg": 0}
