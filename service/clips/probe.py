@@ -1,5 +1,10 @@
 """Is a file a decodable video? Frames, size and container frame rate, by OpenCV.
 
+A phone's portrait clip stores its frames on their side with a display matrix that turns them for
+showing: OpenCV turns them as it reads (``CAP_PROP_ORIENTATION_AUTO``, on by default), so the size
+is the upright picture's, as every frame, position and picture of the API is; the turn is in the
+clip's metadata (``display_rotation_deg``).
+
 Phones write containers that announce a few frames more than they hold (an MP4 announcing 154
 frames decodes 150): the clip counts the frames that decode, and says so in a warning. Only a
 file whose first frame does not decode is refused.
@@ -31,11 +36,16 @@ class VideoInfo:
     container_fps: float
     fourcc: str
     announced_frames: int = 0  # what the container says (0: the same as frames)
+    rotation_deg: int = 0  # the display matrix's clockwise turn of the stored frames (0, 90, 180, 270)
 
     @property
     def meta(self) -> dict:
         """The clip's ``meta`` as probing finds it (clip_ingest adds what decoding every frame finds)."""
-        out: dict = {"announced_frames": self.announced_frames or self.frames, "decoded_frames": self.frames}
+        out: dict = {
+            "announced_frames": self.announced_frames or self.frames,
+            "decoded_frames": self.frames,
+            "display_rotation_deg": self.rotation_deg,
+        }
         if self.announced_frames > self.frames:
             from sim.warning import frames_missing_warning
 
@@ -100,6 +110,7 @@ def probe_video(path: Path) -> VideoInfo:
         height = int(cap.get(cv2.CAP_PROP_FRAME_HEIGHT))
         fps = cap.get(cv2.CAP_PROP_FPS)
         fourcc = int(cap.get(cv2.CAP_PROP_FOURCC)).to_bytes(4, "little", signed=False).decode("latin-1").strip("\x00")
+        rotation = max(int(cap.get(cv2.CAP_PROP_ORIENTATION_META)), 0) % 360
         if not math.isfinite(frames) or frames < 1 or frames > MAX_FRAMES:
             raise NotAVideo("The video holds no frames; check that the recording was saved completely.")
         frames = int(frames)
@@ -115,6 +126,6 @@ def probe_video(path: Path) -> VideoInfo:
         decoded = frames if _decodes(cap, frames - 1) else last_decodable_frame(cap, frames) + 1
         if not math.isfinite(fps) or fps <= 0:
             fps = 0.0
-        return VideoInfo(decoded, width, height, float(fps), fourcc, announced_frames=frames)
+        return VideoInfo(decoded, width, height, float(fps), fourcc, announced_frames=frames, rotation_deg=rotation)
     finally:
         cap.release()

@@ -26,6 +26,13 @@ class ClipMetadata(BaseModel):
     slow_motion_capture_fps: float | None = Field(
         None, description="The capture rate a phone wrote into a slow-motion file, where it did."
     )
+    display_rotation_deg: int | None = Field(
+        None,
+        description="The clockwise turn (0, 90, 180 or 270 degrees) by which the container's display "
+        "matrix shows the stored frames, as a phone writes a portrait clip (90: the stored frame's left "
+        "edge at the top). Frames, width, height and every position are of the turned, upright picture, "
+        "as players show it.",
+    )
     compression: dict | None = Field(
         None,
         description="The codec and its quantisers over the first 150 frames: codec, quantiser "

@@ -199,7 +199,8 @@ def test_a_clip_announcing_more_frames_than_decode_is_taken_with_a_warning(clien
     assert response.status_code == 201, response.text
     clip = response.json()
     decoded = clip["frames"]
-    assert 1 <= decoded < 20 and clip["metadata"] == {"announced_frames": 20, "decoded_frames": decoded}
+    assert 1 <= decoded < 20
+    assert clip["metadata"] == {"announced_frames": 20, "decoded_frames": decoded, "display_rotation_deg": 0}
     (missing,) = clip["warnings"]
     assert missing["code"] == "frames_missing_at_end" and missing["details"] == {"announced": 20, "decoded": decoded}
     assert drain() == 1

@@ -14,8 +14,9 @@ import cv2
 import numpy as np
 import pytest
 
-from jumplab_testing.degraded import HEIGHT, WIDTH, _ffmpeg, render_scene, scores
-from tests.vision.test_degraded_footage import GOALS
+from jumplab_testing.degraded import HEIGHT, RADIUS_PX, WIDTH, _ffmpeg, render_scene, scores
+from tests.vision.test_degraded_footage import GOALS, extract_through_api
+from tests.vision.test_degraded_footage import database_url  # noqa: F401  (SQLite only: no database turns frames)
 from vision.decode import PLANE_TURNS, FrameReader, YuvReader, probe
 from vision.detect import HsvRange
 from vision.extract import extract_markers
@@ -86,3 +87,27 @@ def test_a_turned_phone_clip_is_tracked_upright_from_upright_clicks(rotation, tm
     assert tracks.quantisers is not None and unturned.quantisers is not None
     assert np.isfinite(tracks.quantisers.sample_qp).mean() > 0.9
     assert np.array_equal(tracks.quantisers.sample_qp, unturned.quantisers.sample_qp, equal_nan=True)
+
+
+def test_a_turned_clip_is_upright_through_the_api(client, club, drain, tmp_path):
+    """Uploaded, a turned clip has the upright size and says its turn; its frame PNG and the colour
+    probe are of the upright picture; the default request with seeds clicked on it meets the goals."""
+    _, headers = club
+    clip = render_scene(tmp_path / "turned.mp4", capture_fps=30, h264_crf=26, display_rotation_deg=90)
+    xy, flagged, _ = extract_through_api(client, headers, clip, drain)
+    for name, score in scores(clip, xy, flagged).items():
+        assert all(met(score[goal]) for goal, met in GOALS.items()), (name, score)
+    (jump,) = client.get("/api/v1/jumps", headers=headers).json()["items"]
+    facts = client.get(f"/api/v1/jumps/{jump['id']}", headers=headers).json()["clip"]
+    assert (facts["width"], facts["height"]) == (WIDTH, HEIGHT) and facts["metadata"]["display_rotation_deg"] == 270
+    png = client.get(f"/api/v1/jumps/{jump['id']}/clip/frames/5.png", headers=headers)
+    image = cv2.imdecode(np.frombuffer(png.content, np.uint8), cv2.IMREAD_COLOR)
+    assert np.array_equal(image, next(iter(FrameReader(str(clip.path), 5, 6)))[1]) and image.shape == (HEIGHT, WIDTH, 3)
+    k = clip.names.index("ball")
+    x, y = (float(v) for v in clip.truth_px[5, k])
+    probed = client.post(f"/api/v1/jumps/{jump['id']}/colour-probe", headers=headers, json={"frame": 5, "x": x, "y": y})
+    assert probed.status_code == 200, probed.text
+    nearest = probed.json()["blobs"][0]  # the ball, blurred along its path, under the click
+    assert np.hypot(nearest["x"] - x, nearest["y"] - y) < RADIUS_PX
+    job = next(j for j in client.get("/api/v1/jobs", headers=headers).json()["items"] if j["kind"] == "extraction")
+    assert job["result"]["decoding"]["reader"] == "pyav" and job["result"]["decoding"]["display_rotation_deg"] == 270
