@@ -1,7 +1,7 @@
 """Marker extraction speed against decode-only on the same clip, and memory over a long clip.
 
     .venv/bin/python bench/markers.py [--frames 5000] [--hd-frames 1500 (0: none)] [--runs 3] [--keep DIR]
-                                      [--baseline TREE]
+                                      [--baseline TREE] [--rotation DEG]
 
 Clips of the rendered jumper (jumplab_testing/render.py) with 12 markers, going there and back
 every 250 frames (so the toe leaves and re-enters the frame, the knees and ankles cross, the
@@ -10,7 +10,12 @@ forearm hides the hip, over and over): 800x600 MPEG-4 Part 2 as a high-speed cam
 (libx264 CRF 23, yuv420p, through the imageio-ffmpeg wheel's ffmpeg) as an Android phone writes
 it, without B-frames (``-bf 0``; goal >= 0.7), and once more with x264's B-frames, which the
 extraction's reader decodes on slice threads (``vision.decode.frame_threads_keep_quantisers``): the
-trade-off of the QPs kept intact. Printed for each:
+trade-off of the QPs kept intact. With ``--rotation DEG`` the phone clip is measured once more as a
+phone filming upright writes it: the same stream remuxed with a display matrix (ffmpeg's
+``-display_rotation DEG``, counter-clockwise), which OpenCV and the extraction's reader turn
+upright (the reader turning the YUV planes, ``vision.decode.yuv_frame``), seeds and truth turned
+with it; the decode-only baselines do not turn the planes, so the turn counts against the
+extraction. Printed for each:
 
 - decode-only frames/s and CPU time per frame (``decode_only``): PyAV decoding every frame to its
   YUV planes on one thread (the cheapest full decode: the CPU-time baseline), the same on FFmpeg's
@@ -154,6 +159,24 @@ def kept_clip(path: Path, frames: int, size: tuple[int, int], x264: tuple[str, .
     return names, hsv, truth, visible
 
 
+def turned(path: Path, truth: np.ndarray, size: tuple[int, int], rotation: int) -> tuple[Path, np.ndarray]:
+    """The clip at ``path`` (``size`` px) remuxed, its stream copied, with ffmpeg's
+    ``-display_rotation rotation`` (counter-clockwise degrees), and ``truth`` (px of the stored
+    frames) on the upright picture that players and the extraction show."""
+    import subprocess
+
+    import imageio_ffmpeg
+
+    from vision.yuv import stored_xy
+
+    out = path.with_name(f"{path.stem}-rot{rotation}{path.suffix}")
+    args = ["-display_rotation", str(rotation), "-i", str(path), "-c", "copy", str(out)]
+    subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error", *args], check=True)
+    clockwise = -rotation % 360  # the upright picture turned back clockwise by this is the stored frame
+    upright = size[::-1] if clockwise in (90, 270) else size
+    return out, stored_xy(truth, (360 - clockwise) % 360, *upright)
+
+
 def decode_only(path: Path) -> dict[str, tuple[float, float]]:
     """Decode-only baselines, each (frames/s, CPU ms per frame over every thread of this process):
 
@@ -274,18 +297,21 @@ def tracking_ms_per_frame(path: Path, names, hsv, seeds, frames: int = 150) -> t
     """Detect + track only, on frames decoded beforehand to YUV planes as the extraction reads them
     (ms per frame, 12 markers; the windows thresholded from the planes, the blobs' surroundings
     converted to BGR): the cost that the extraction adds to decoding, as (wall-clock, CPU time of
-    this thread); the CPU time depends less on what else the shared machine runs."""
+    this thread); the CPU time depends less on what else the shared machine runs. A turned clip's
+    planes are turned upright as the extraction's reader turns them (in the decoding, untimed)."""
     import av
 
-    from vision.decode import yuv_frame
+    from vision.decode import YuvReader, yuv_frame
     from vision.detect import HsvRange
     from vision.track import Detections, MarkerSpec, Tracker, seed_detections
 
     specs = [MarkerSpec(n, HsvRange.checked(*hsv[n])) for n in names]
     with av.open(str(path)) as container:
         decoded = [f for _, f in zip(range(frames), container.decode(video=0))]
-    buffer = np.zeros((decoded[0].height, decoded[0].width, 3), np.uint8)
-    images = [yuv_frame(f, buffer) for f in decoded]
+    rotation = YuvReader(str(path)).rotation_deg
+    upright = (decoded[0].width, decoded[0].height) if rotation in (90, 270) else (decoded[0].height, decoded[0].width)
+    buffer = np.zeros((*upright, 3), np.uint8)
+    images = [yuv_frame(f, buffer, rotation_deg=rotation) for f in decoded]
     first = images[0].bgr()
     wall = cpu = float("inf")
     for _ in range(3):
@@ -357,12 +383,16 @@ def bench_clip(
     runs: int,
     baseline: Path | None = None,
     tag: str = "",
+    rotation: int = 0,
 ) -> None:
     """Measure one clip (MPEG-4 Part 2, or H.264 with libx264's options ``x264``), made or kept
-    as ``bench-WxH-FRAMES{tag}.mp4`` in ``folder``."""
+    as ``bench-WxH-FRAMES{tag}.mp4`` in ``folder``; with ``rotation`` (degrees counter-clockwise,
+    a multiple of 90), that clip remuxed with it as its display rotation (``turned``)."""
     path = folder / f"bench-{size[0]}x{size[1]}-{frames}{tag}.mp4"
     t0 = time.perf_counter()
     names, hsv, truth, visible = kept_clip(path, frames, size, x264)
+    if rotation:
+        path, truth = turned(path, truth, size, rotation)
     print(
         f"\n{label}: {frames} frames, {size[0]}x{size[1]}, 12 markers, {path.stat().st_size / 2**20:.1f} MiB "
         f"(rendered or read in {time.perf_counter() - t0:.0f} s)"
@@ -475,6 +505,12 @@ def main() -> None:
     )
     parser.add_argument("--runs", type=int, default=3, help="decode + extraction runs back to back (default 3)")
     parser.add_argument("--baseline", type=Path, help="another tree of the project to extract with in each run")
+    parser.add_argument(
+        "--rotation",
+        type=int,
+        default=0,
+        help="also the phone clip with this display rotation (degrees counter-clockwise, ffmpeg's -display_rotation)",
+    )
     args = parser.parse_args()
     if args.baseline is not None and not (args.baseline / "vision" / "extract.py").is_file():
         # the child would put a missing folder on sys.path and import this tree's vision unnoticed
@@ -491,6 +527,11 @@ def main() -> None:
         hd = (1920, 1080)
         phone = "1920x1080 H.264 without B-frames (phone)"
         bench_clip(folder, phone, args.hd_frames, hd, PHONE_X264, 0.7, args.runs, args.baseline, "-bf0")
+        if args.rotation:
+            upright = f"the same phone clip with a display rotation of {args.rotation} (shown upright)"
+            bench_clip(
+                folder, upright, args.hd_frames, hd, PHONE_X264, 0.7, args.runs, args.baseline, "-bf0", args.rotation
+            )
         b_frames = "1920x1080 H.264 with x264's B-frames (decoded on slice threads)"
         bench_clip(folder, b_frames, args.hd_frames, hd, B_FRAMES_X264, 0.7, args.runs, args.baseline, "-bframes")
     if args.keep is None:

@@ -255,8 +255,9 @@ class YuvReader:
     that one, see ``yuv``); the caller then reads it with ``FrameReader``. After iteration,
     ``container_ms`` holds the container's timestamp of each frame read (ms).
 
-    A clip with a display rotation (``rotation_deg``, read from its first frame on opening) comes
-    upright, as OpenCV reads it: each plane is turned into an array of its own in the decoding
+    A clip with a display rotation (``rotation_deg``, read from its first frame on opening: PyAV
+    exposes the display matrix only on decoded frames; 10-15 ms more to open a 1920x1080 H.264 clip,
+    once per extraction) comes upright, as OpenCV reads it: each plane is turned into an array of its own in the decoding
     thread (``yuv_frame``), its 2x2 chroma blocks still under the same four pixels where the frame's
     width and height are both even (``usable`` is False otherwise, and for a turn that is no
     multiple of 90 degrees).

@@ -4,7 +4,8 @@ Payload: ``{"jump_id", "clip_id", "request": <ExtractionRequest as JSON>}`` (rea
 done / total while tracking (to 80 %), then while drawing the overlay. The marker_sets row is
 written in the job's completion transaction, so markers exist exactly when the job succeeded.
 The result and the marker set's parameters record how the clip was decoded (``decoding``: the
-reader and its threads, ``vision.decode.YuvReader.decoding``).
+reader and its threads, ``vision.decode.YuvReader.decoding``, and the clip's display rotation,
+``display_rotation_deg``: the positions are of the upright picture).
 """
 
 from __future__ import annotations
