@@ -66,7 +66,7 @@ def test_a_turned_phone_clip_is_tracked_upright_from_upright_clicks(rotation, tm
     """The default extraction on a turned 30 frames/s phone clip, seeds clicked on the upright
     picture, meets the degraded suite's goals on the fast path; its tracks are those of the same
     stream read unturned, turned, and each sample's quantiser is the one of the block under the
-    marker in the stored frame (the encoder's lag taken off by it)."""
+    marker in the stored frame (the encoder's lag taken off by it), whichever reader reads it."""
     clip = render_scene(tmp_path / "turned.mp4", capture_fps=30, h264_crf=26, display_rotation_deg=rotation)
     request = clip.request()
     specs = [MarkerSpec(m["name"], HsvRange.checked(m["hsv_low"], m["hsv_high"])) for m in request["markers"]]
@@ -87,6 +87,15 @@ def test_a_turned_phone_clip_is_tracked_upright_from_upright_clicks(rotation, tm
     assert tracks.quantisers is not None and unturned.quantisers is not None
     assert np.isfinite(tracks.quantisers.sample_qp).mean() > 0.9
     assert np.array_equal(tracks.quantisers.sample_qp, unturned.quantisers.sample_qp, equal_nan=True)
+    # Read through OpenCV (upright), the quantisers are decoded once more by PyAV and looked up
+    # where the marker lies in the stored frame too (the seed frame's own row included, which the
+    # YUV path leaves to the marker's median).
+    opencv = extract_markers(
+        str(clip.path), specs, capture_fps=30, seeds=request["seed_positions_px"], decoder="opencv"
+    )
+    assert opencv.decoding == {"reader": "opencv", "decode_threads": 1, "display_rotation_deg": turn}
+    assert opencv.quantisers is not None
+    assert np.array_equal(opencv.quantisers.sample_qp[1:], unturned.quantisers.sample_qp[1:], equal_nan=True)
 
 
 def test_a_turned_clip_is_upright_through_the_api(client, club, drain, tmp_path):
