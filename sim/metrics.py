@@ -160,6 +160,31 @@ def phase_work_j(t: np.ndarray, sel: slice, moment: np.ndarray, angle: np.ndarra
     )
 
 
+def peaks_until(
+    stop: int,
+    landing_start: int,
+    joint_forces: Mapping[str, np.ndarray],
+    joint_moments: Mapping[str, np.ndarray],
+    ground_reaction: np.ndarray,
+    body_weight_n: float,
+) -> dict[str, Any]:
+    """The record's load peaks of :func:`jump_metrics` over its first ``stop`` samples only:
+    ``peak_joint_force_bw`` ({joint: BW}), ``peak_joint_moment_nm`` ({joint: N m}),
+    ``peak_ground_reaction_bw`` (BW), and ``landing_peak_ground_reaction_bw`` over the samples
+    ``landing_start:stop``; the same arithmetic, so that ``stop`` at the record's end gives
+    jump_metrics' figures.  joint_forces (n, 2) N, joint_moments (n,) N m, ground_reaction (n, 2) N."""
+    cut = slice(0, stop)
+    forces = {j: _peak(np.hypot(f[cut, 0], f[cut, 1])) for j, f in joint_forces.items()}
+    ground = _peak(np.hypot(ground_reaction[cut, 0], ground_reaction[cut, 1]))
+    landing = _peak(np.hypot(ground_reaction[landing_start:stop, 0], ground_reaction[landing_start:stop, 1]))
+    return {
+        "peak_joint_force_bw": {j: None if f is None else f / body_weight_n for j, f in forces.items()},
+        "peak_joint_moment_nm": {j: _peak(np.abs(m[cut])) for j, m in joint_moments.items()},
+        "peak_ground_reaction_bw": None if ground is None else ground / body_weight_n,
+        "landing_peak_ground_reaction_bw": None if landing is None else landing / body_weight_n,
+    }
+
+
 def long_jump_distances(
     takeoff_toe_x_m: float, takeoff_com_x_m: float, touchdown_com_x_m: float, nearest_mark_x_m: float
 ) -> dict[str, float]:

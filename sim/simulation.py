@@ -252,7 +252,7 @@ def simulate(
         1998); the result's segments are the rigid parts, its whole-body figures count both.
     progress: called with the fraction done (0…1); cancel: Event or callable (between chunks).
     stop, step_by_contact: a rule that ends the run early (once a jump is decided:
-        :func:`sim.whatif.engine.jump_decided`); a longer step in the air (:func:`sim.dem.integrate.run`).
+        :func:`sim.whatif.engine.row_decided`); a longer step in the air (:func:`sim.dem.integrate.run`).
     Raises ValueError for bad input, :class:`SimulationError` when the state explodes (naming the
     step and the joint or segment), :class:`SimulationCancelled` when cancelled.
     """

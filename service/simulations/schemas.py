@@ -220,7 +220,16 @@ class SimulationResultDocument(BaseModel):
         "the baseline's own is baseline.technique.",
     )
     variations: dict[str, Any] = Field(description="The variations asked for (a sweep's best merged in).")
-    rows: list[dict[str, Any]] | None = Field(None, description="A sweep's variants: {variations, metrics}.")
+    rows: list[dict[str, Any]] | None = Field(
+        None,
+        description="A sweep's variants: {variations, metrics}, or {variations, metrics: {error}}. A 2-D row's "
+        "metrics are a single run's, the take-off's peaks, the flight and the official distance (the nearest mark "
+        "in the sand) included, but for the loads a landing sets, which a row reads over the landing's impact, "
+        "its first 0.1 s: peak_joint_force_bw, peak_joint_moment_nm and peak_ground_reaction_bw over the record "
+        "up to load_peaks_until_s (s: 0.1 s after the first touch of the landing; null without a landing, then "
+        "the whole record), landing_peak_ground_reaction_bw over the impact alone. Each variant stops once its "
+        "row is decided, before the body has come to rest in the pit.",
+    )
     best: dict[str, Any] | None = Field(None, description="A sweep's best row by its objective.")
     baseline: dict[str, Any] | None = Field(
         None,

@@ -2,9 +2,10 @@
 
 A :class:`Setup` is everything one simulated jump needs (body, initial state, muscle torques,
 joint-angle tracking, ground); :func:`simulate` runs one, :func:`simulate_many` a batch through the
-simulator's batch API (parallel threads, each bit-identical to running it alone).  A batch may stop
-each jump once it is decided (:func:`jump_decided`): a sweep needs the metrics, not the athlete
-lying still in the pit.
+simulator's batch API (parallel threads, each bit-identical to running it alone).  A sweep stops
+each variant once its row is decided (:func:`row_decided`: the take-off, the flight, the landing's
+impact and the nearest mark, :func:`sim.whatif.sweep.row_metrics`), not the athlete lying still in
+the pit.
 
 Every what-if run steps by the contact (``step_by_contact``, :func:`sim.dem.integrate.run`): the
 simulator's step while a point touches the runway or is within 1 cm of it, so that the take-off is,
@@ -48,11 +49,11 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from sim.body import Body
+from sim.dem.contact import contact_arrays, default_contact_points
 from sim.dem.drives import limit_arrays
 from sim.dem.integrate import StopRule
 from sim.dem.model import build_model
-from sim.phases import jump_phases, phase
-from sim.strength.activation import END, ONSET, RAMP_DOWN, RAMP_UP
+from sim.phases import MIN_RUN_S, jump_phases, phase, runs
 from sim.simulation import (
     AngleTracking,
     Ground,
@@ -68,29 +69,22 @@ from sim.simulation import (
 )
 
 
-#: A jump is decided once, after its landing and with every drive at its last value, every segment
-#: has moved slower than this (m/s) and turned slower than :data:`REST_SPIN_RAD_S` for
-#: :data:`REST_HOLD_S`: at rest in the sand nothing a metric reads changes any more (the wobbling
-#: masses, lightly damped soft tissue, may still quiver: at 2 cm/s their springs pull about 10 N).
-#: Measured on the long-jump template's variants (hominoid6; approach ×0.8-1.2, strength ×0.6-1.4
-#: at hip, knee and ankle): the nearest mark in the sand still moved up to 0.65 s after the first
-#: touch (the body falling back) and a joint-moment peak up to 0.73 s, and the segments rocked on
-#: for 1.5-2.5 s before they lay still (under 1 cm/s), so that no fixed time after the touch is safe.
-#: The rocking is the posture controller's: the leg swings about the hip as one piece (thigh, shank
-#: and foot at one spin), the hip's tracking (kp 14 700 N m/rad) clipped to what its muscles give at
-#: that angle (2-40 N m beyond 95° of flexion, 100-155 N m at 45-65°: measured on the variant at
-#: approach ×1.2, strength ×0.6, 1.3-3 s), and the programme's rate reference, the 0.65 s knot's
-#: central difference (hip 4.8 rad/s, shoulder -6.2), fades to zero only at its last knot, 2.0 s
-#: (kd times it: 1080 and -470 N m at 0.65 s).  With that reference zero from 0.66 s the body lies
-#: still no sooner (median 2.5 s against 2.6, 40 variants run 3 s; 13 and 12 of them not by then).
-#: Nor can a rule on the metrics alone stop a 1.5 s run early and exactly: on the bench's 1000
-#: variants a whole-record peak or the mark last changed at 0.96 s on average, but after 1.4 s in
-#: 3.3 % of them (bench/sim.py section 5); a load peak rose later by up to 106 % once every segment
-#: had moved slower than 3 m/s for 0.05 s, and only a rule at 1 m/s (and every contact point at or
-#: ahead of the mark) was exact on them and 120 more (strength ×0.6-1.4), stopping at 1.44 s on average.
-REST_SPEED_M_S = 0.01
-REST_SPIN_RAD_S = 0.1
-REST_HOLD_S = 0.1
+#: A sweep row's landing loads are read over the landing's impact: this long (s) from its first
+#: touch (:func:`sim.whatif.sweep.row_metrics`).  On 155 of the template's variants run to 1.5 s
+#: (hominoid6; 100 of bench/sim.py's, 55 with strength ×0.6-1.4 at hip, knee and ankle and approach
+#: ×0.8-1.2) a whole record's joint-force peak came up to 0.67 s after the touch-down (after 0.1 s
+#: in 38 of them), a joint-moment peak up to 0.55 s (55), the landing's ground-reaction peak up to
+#: 0.25 s (20): the body falling forward or back, rocking in the pit.  It rocks on for 1.5-2.5 s
+#: before it lies still (the posture controller's rate reference), so no rule that waits for the
+#: crash to end can stop a 1.5 s run, and the issue reads the loads at the take-off anyway.
+LANDING_IMPACT_S = 0.1
+#: A sweep row's nearest mark in the sand counts as decided once every contact point of the body
+#: (touching or not) lies at least this far (m) ahead of it (:func:`row_decided`).  Chosen on the
+#: records of 1450 variants run to 1.5 s (the bench's 1000; 450 with strength ×0.4-1.5 at hip, knee
+#: and ankle, approach ×0.6-1.25, knee timing ±0.03 s, knee and trunk posture ±15°): at 0.05 m no
+#: stop came before the mark's last change; at 0 m 20 did (a body lying at its mark, sliding back a
+#: few millimetres, or its head falling back 0.35-0.6 m behind the heels 0.6-0.75 s after the touch).
+MARK_CLEARANCE_M = 0.05
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,10 +110,10 @@ def simulate(
     output_hz: float,
     progress: Callable[[float], None] | None = None,
     cancel: Any = None,
-    until_decided: bool = False,
+    stop: StopRule | None = None,
 ) -> SimulationResult:
-    """Run one setup for ``duration_s`` (s) from its state's time, sampled at ``output_hz``;
-    until_decided as for :func:`simulate_many`."""
+    """Run one setup for ``duration_s`` (s) from its state's time, sampled at ``output_hz``; a
+    ``stop`` rule may end it sooner (a sweep row's, :func:`row_decided`)."""
     return simulate_state(
         setup.body,
         setup.state,
@@ -131,7 +125,7 @@ def simulate(
         wobbling=setup.wobbling,
         progress=progress,
         cancel=cancel,
-        stop=decided_within(setup, duration_s) if until_decided else None,
+        stop=stop,
         step_by_contact=True,
     )
 
@@ -166,61 +160,73 @@ def start_problem(setup: Setup, reference: Setup | None = None) -> str | None:
     return None
 
 
-def drives_constant_s(setup: Setup) -> float:
-    """The time (s) from which every drive of ``setup`` holds its last value: torque samples (zero
-    after the last), tracking targets and gain factors (held after the last), activations (after
-    their fall, or their rise where they never fall)."""
-    ends = [float(setup.state.time_s)]
-    if setup.torque is not None and len(setup.torque.t):
-        ends.append(float(setup.torque.t[-1]))
-    if setup.tracking is not None:
-        ends += [float(setup.tracking.t[-1])] + [float(t[-1]) for t, _ in setup.tracking.gain_scale.values()]
-    if setup.generators is not None:
-        act = setup.generators.act[setup.generators.active]
-        fall = act[..., END] + act[..., RAMP_DOWN]
-        ends.append(float(np.where(np.isfinite(fall), fall, act[..., ONSET] + act[..., RAMP_UP]).max(initial=0.0)))
-    return max(ends)
+def row_decided(setup: Setup, duration_s: float, output_hz: float) -> StopRule:
+    """A stop rule for a sweep variant's run of ``duration_s`` (s) sampled at ``output_hz``: True
+    once every figure of its row (:func:`sim.whatif.sweep.row_metrics`) is the one the whole run
+    would give.  The record's phases (:func:`sim.phases.jump_phases`) then have a take-off, a flight
+    and a landing, and
 
+    * the landing's impact (:data:`LANDING_IMPACT_S`) is in the record, the row's load window;
+    * the phases can no longer move (:func:`phases_settled`): the take-off's and the flight's
+      figures are decided at the touch-down;
+    * the nearest mark in the sand can no longer come nearer the board: it lies before the pit
+      (the row's distances are then ``None`` whatever follows), or every contact point lies
+      :data:`MARK_CLEARANCE_M` ahead of it (a rule measured on 1450 variants, not a bound: a
+      body that later falls back that far behind its mark would be cut short).
 
-def jump_decided(setup: Setup) -> StopRule:
-    """A stop rule (:data:`sim.dem.integrate.StopRule`) for ``setup``'s run: True once the jump's
-    metrics (:func:`sim.metrics.jump_metrics`, the sand pit's distances) can no longer change, so
-    that the record cut there gives the same metrics as the whole one:
+    A variant that never lands runs to the end.  Exact where the phases and the loads are concerned
+    (the record cut there is, to the bit, the whole run's first samples)."""
+    points = default_contact_points(setup.body)
+    seg, r = contact_arrays(setup.body, points)
+    samples = max(1, round(duration_s * output_hz)) + 1
+    impact = round(LANDING_IMPACT_S * output_hz)
+    pit = setup.ground.pit_start_m if setup.ground is not None and setup.ground.pit is not None else None
 
-    * it has a take-off, a flight and a landing (:func:`sim.phases.jump_phases`, contact where the
-      ground pushes, as :class:`sim.simulation.SimulationResult` reads it);
-    * every drive holds its last value (:func:`drives_constant_s`) and the body's segments have
-      lain still in the landing over the last :data:`REST_HOLD_S` (:data:`REST_SPEED_M_S`,
-      :data:`REST_SPIN_RAD_S`): at rest under constant loads, no new mark, impact, load peak or
-      flight comes.
-    """
-    quiet_from, segments = drives_constant_s(setup), len(setup.body.segments)
+    shortest = round(MIN_RUN_S * output_hz)
 
     def decided(record: dict[str, np.ndarray]) -> bool:
         t = record["t"]
-        if t.size < 2 or t[-1] < quiet_from:
+        contact = record["cf"][..., 1].sum(axis=1) > 0.0
+        # a cheap look first: the flight (its samples without contact and at most shortest - 1 of
+        # each run of contact merged into it) must be long enough for phases_settled to say yes
+        touches = int(np.count_nonzero(np.diff(contact.view(np.int8)))) // 2 + 1
+        if t.size + np.count_nonzero(~contact) + (shortest - 1) * touches < samples:
             return False
-        hold = max(1, round(REST_HOLD_S / float(t[1] - t[0])))
-        speed = np.hypot(record["vel"][-hold:, :segments, 0], record["vel"][-hold:, :segments, 1])
-        if speed.max() >= REST_SPEED_M_S or np.abs(record["om"][-hold:, :segments]).max() >= REST_SPIN_RAD_S:
-            return False
-        phases = jump_phases(t, record["cf"][..., 1].sum(axis=1) > 0.0)
+        phases = jump_phases(t, contact)
         flight, landing = phase(phases, "flight"), phase(phases, "landing")
-        return flight is not None and landing is not None and flight.i_start > 0 and landing.i_start <= t.size - hold
+        if flight is None or landing is None or flight.i_start == 0 or t.size < landing.i_start + impact:
+            return False
+        if not phases_settled(contact, landing.i_start, flight.i_end - flight.i_start, samples, shortest):
+            return False
+        if pit is None:
+            return True
+        pos, th = record["pos"][landing.i_start :, seg], record["th"][landing.i_start :, seg]
+        x = pos[..., 0] + np.cos(th) * r[:, 0] - np.sin(th) * r[:, 1]  # sim.simulation.contact_point_paths
+        mark = float(x[record["cf"][landing.i_start :, :, 1] > 0.0].min())
+        return mark < pit or bool((x[-1] >= mark + MARK_CLEARANCE_M).all())
 
     return decided
 
 
-def decided_within(setup: Setup, duration_s: float) -> StopRule | None:
-    """:func:`jump_decided` for a run of ``duration_s`` (s) from the setup's state, or ``None`` where
-    it cannot say yes within the run: its drives change until the run's end or beyond
-    (:func:`drives_constant_s`; the long-jump templates' posture programme until 2.0 s, a 1.5 s
-    sweep's runs).  Without a rule the run is cut into fewer kernel calls (a look at the record
-    every :data:`sim.dem.integrate.STOP_CHECK_S` costs a call and the GIL between two), and its
-    record, to the bit, is the same."""
-    if drives_constant_s(setup) >= float(setup.state.time_s) + duration_s:
-        return None
-    return jump_decided(setup)
+def phases_settled(contact: np.ndarray, landing_start: int, flight_samples: int, samples: int, shortest: int) -> bool:
+    """Whether the phases of a record cut after ``contact.size`` of its ``samples`` samples are the
+    whole record's: :func:`sim.phases.jump_phases` smooths every run of contact or of flight the
+    same in both, but for the cut record's last run (shorter than ``shortest`` samples,
+    :data:`sim.phases.MIN_RUN_S`, it is kept there and may be merged away in the whole one).  So the landing's start holds if it lies
+    before that run, or in it where it is long enough to be kept; and the flight (the longest run
+    without contact, ``flight_samples``; the first of equal ones) stays the flight if no run without
+    contact still to come can be longer: it would start at the earliest where the record's trailing
+    stretch of flight and short contacts starts, and end at the latest with the record."""
+    rr = runs(contact)
+    last_start = rr[-1][1]
+    if not (last_start > landing_start or contact.size - last_start >= shortest):
+        return False
+    start = contact.size
+    for touching, a, b in reversed(rr):
+        if touching and b - a >= shortest:
+            break
+        start = a
+    return samples - start <= flight_samples
 
 
 def simulate_many(
@@ -231,14 +237,8 @@ def simulate_many(
     workers: int | None = None,
     progress: Callable[[float], None] | None = None,
     cancel: Any = None,
-    until_decided: bool = False,
 ) -> list[SimulationResult | SimulationError]:
-    """Run many setups at once; a variant whose state explodes gets its SimulationError in its place.
-
-    until_decided: stop each once its jump is decided (:func:`jump_decided`; none whose drives change
-    to the end, :func:`decided_within`): the same metrics as the whole ``duration_s``, the record
-    shorter.
-    """
+    """Run many setups at once; a variant whose state explodes gets its SimulationError in its place."""
     jobs = [
         {
             "body": s.body,
@@ -247,7 +247,6 @@ def simulate_many(
             "ground": s.ground,
             "generators": s.generators,
             "wobbling": s.wobbling,
-            "stop": decided_within(s, duration_s) if until_decided else None,
             "step_by_contact": True,
         }
         for s in setups

@@ -11,10 +11,13 @@ import itertools
 import math
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
-from sim.simulation import SimulationError, in_parallel
+from sim.constants import G
+from sim.metrics import peaks_until
+from sim.phases import phase
+from sim.simulation import SimulationError, SimulationResult, in_parallel
 
 from .baseline import Baseline
-from .engine import simulate
+from .engine import LANDING_IMPACT_S, row_decided, simulate
 from .variations import BOUNDS, VariationError, validate_variations
 
 if TYPE_CHECKING:
@@ -150,6 +153,38 @@ def best_rows(rows: Sequence[Mapping[str, Any]], objectives: Sequence[str] = OBJ
     return best
 
 
+def row_metrics(result: SimulationResult) -> dict[str, Any]:
+    """A sweep row's metrics of a run: its metrics (:func:`sim.metrics.jump_metrics`, the sand
+    pit's distances) but for the loads a landing sets, read over the record up to the end of the
+    landing's impact (:data:`sim.whatif.engine.LANDING_IMPACT_S` after its first touch) rather than
+    the whole record: ``peak_joint_force_bw``, ``peak_joint_moment_nm`` and
+    ``peak_ground_reaction_bw`` over the approach, take-off, flight and the impact,
+    ``landing_peak_ground_reaction_bw`` over the impact.  ``load_peaks_until_s`` says where that
+    window ends (s; ``None`` without a landing: the whole record).  The take-off's peaks, which the
+    issue's load checks and objectives read, are the run's own.  So a row is decided by its
+    landing's impact and its mark (:func:`sim.whatif.engine.row_decided`), not by the body rocking
+    in the pit until the run's end."""
+    out = dict(result.metrics)
+    landing = phase(result.phases, "landing")
+    out["load_peaks_until_s"] = None
+    if landing is None:
+        return out
+    stop = min(result.t.size, landing.i_start + round(LANDING_IMPACT_S / float(result.t[1] - result.t[0])))
+    names = result.body.joint_names
+    out.update(
+        peaks_until(
+            stop,
+            landing.i_start,
+            {j: result.joint_forces[:, i] for i, j in enumerate(names)},
+            {j: result.joint_moments[:, i] for i, j in enumerate(names)},
+            result.ground_reaction,
+            float(result.model.mass.sum()) * G,
+        )
+    )
+    out["load_peaks_until_s"] = float(landing.t_start) + LANDING_IMPACT_S
+    return out
+
+
 def variant_metrics(
     strategy: TorqueStrategy | ReproductionStrategy | Baseline,
     variants: Sequence[Mapping[str, Any]],
@@ -160,19 +195,20 @@ def variant_metrics(
     progress: Callable[[float], None] | None = None,
     cancel: Any = None,
 ) -> list[dict[str, Any]]:
-    """The metrics of each validated variant of a strategy's baseline (:mod:`sim.whatif.strategy`;
-    a :class:`Baseline` is read as a reproduction's), run as one batch.  A sweep keeps each variant's
-    activation timing (matching it again per variant would cost a search each), and stops each
-    variant once its jump is decided (:func:`sim.whatif.engine.jump_decided`: the body lying still
-    after its landing; the metrics of the whole ``duration_s``; a run that ends before its drives
-    do goes without the rule, :func:`sim.whatif.engine.decided_within`).  Each runs as a single what-if
-    run does, its step following the contact: the landing's figures (its peaks, the mark in the
-    sand) as that step gives them, which :mod:`sim.whatif.engine` measures against finer steps.
+    """The row metrics (:func:`row_metrics`) of each validated variant of a strategy's baseline
+    (:mod:`sim.whatif.strategy`; a :class:`Baseline` is read as a reproduction's), run as one
+    batch.  A sweep keeps each variant's activation timing (matching it again per variant would
+    cost a search each), and stops each variant once its row is decided
+    (:func:`sim.whatif.engine.row_decided`: the same row as the whole ``duration_s`` gives).  Each
+    runs as a single what-if run does, its step following the contact: the landing's figures (its
+    peaks, the mark in the sand) as that step gives them, which :mod:`sim.whatif.engine` measures
+    against finer steps.
 
     A variant that cannot start (a joint pushed out of its range, a point below the floor, a
-    request beyond human range) or whose simulation explodes gets ``{"error": message}``.  Each
-    variant is set up in the worker thread that runs it, so that building the next setups (Python)
-    goes on while the other workers' kernels run.
+    request beyond human range) or whose simulation explodes gets ``{"error": message}`` (one that
+    would explode only after its row is decided is not run that far).  Each variant is set up in
+    the worker thread that runs it, so that building the next setups (Python) goes on while the
+    other workers' kernels run.
     """
     from .strategy import ReproductionStrategy
 
@@ -187,9 +223,15 @@ def variant_metrics(
         if problem is not None:
             return {"error": f"this variant cannot start: {problem}"}
         try:
-            return simulate(
-                setup, duration_s=duration_s, output_hz=output_hz, cancel=cancel, until_decided=True
-            ).metrics
+            return row_metrics(
+                simulate(
+                    setup,
+                    duration_s=duration_s,
+                    output_hz=output_hz,
+                    cancel=cancel,
+                    stop=row_decided(setup, duration_s, output_hz),
+                )
+            )
         except SimulationError as e:
             return {"error": str(e)}
 

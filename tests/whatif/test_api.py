@@ -10,6 +10,7 @@ import json
 import math
 from dataclasses import replace
 
+import numpy as np
 import pytest
 from PIL import Image
 from sqlalchemy import func, select
@@ -370,7 +371,26 @@ def test_sweep_split_into_chunk_jobs_equals_single_simulations(client, club, ath
         },
     ).json()
     drain()
-    assert finished(client, headers, single["id"])["metrics"] == one["metrics"]
+    alone = finished(client, headers, single["id"])
+    # the row reads the landing's loads over its impact (sim.whatif.sweep.row_metrics), the single
+    # run over its whole record; every other figure is the same
+    impact = (
+        "peak_joint_force_bw",
+        "peak_joint_moment_nm",
+        "peak_ground_reaction_bw",
+        "landing_peak_ground_reaction_bw",
+    )
+    assert {k: v for k, v in alone["metrics"].items() if k not in impact} == {
+        k: v for k, v in one["metrics"].items() if k not in (*impact, "load_peaks_until_s")
+    }
+    until = one["metrics"]["load_peaks_until_s"]
+    assert until == pytest.approx(alone["metrics"]["landing_time_s"] + 0.1)
+    cut = np.array(alone["result"]["t"]) < until - 0.5 / SHORT["output_rate_hz"]
+    moments = {
+        j: float(np.abs(np.array(alone["result"]["joints"][j]["moment"])[cut]).max())
+        for j in one["metrics"]["peak_joint_moment_nm"]
+    }
+    assert one["metrics"]["peak_joint_moment_nm"] == pytest.approx(moments, rel=1e-12)
 
 
 def test_compare_jumps_and_simulations(app, client, club, other_club, athlete, jump, drain):

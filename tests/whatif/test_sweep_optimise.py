@@ -12,7 +12,7 @@ from sim.whatif.optimise import optimise
 from sim.whatif.strategy import TorqueStrategy
 from sim.whatif.templates import template_baseline
 from sim.whatif.torque_baseline import DURATION_S
-from sim.whatif.sweep import best_rows, expand_sweep, variant_metrics
+from sim.whatif.sweep import best_rows, expand_sweep, row_metrics, variant_metrics
 
 DURATION, RATE = 1.0, 200.0
 
@@ -35,7 +35,7 @@ def test_sweep_rows_equal_single_simulations(long_jump):
     )
     rows = variant_metrics(baseline, [v for _, v in pairs], duration_s=DURATION, output_hz=RATE, workers=2)
     for (requested, valid), metrics in zip(pairs, rows):
-        alone = simulate(varied_setup(baseline, valid), duration_s=DURATION, output_hz=RATE).metrics
+        alone = row_metrics(simulate(varied_setup(baseline, valid), duration_s=DURATION, output_hz=RATE))
         assert metrics == alone, requested
     table = [{"variations": r, "metrics": m} for (r, _), m in zip(pairs, rows)]
     best = best_rows(table)
@@ -77,7 +77,7 @@ def test_a_variant_that_cannot_start_is_a_row_with_its_reason(long_jump):
     )
     rows = variant_metrics(baseline, [v for _, v in pairs], duration_s=DURATION, output_hz=RATE)
     assert "cannot start" in rows[0]["error"] and "'knee'" in rows[0]["error"] and "anatomical" in rows[0]["error"]
-    assert rows[1] == simulate(baseline.setup, duration_s=DURATION, output_hz=RATE).metrics
+    assert rows[1] == row_metrics(simulate(baseline.setup, duration_s=DURATION, output_hz=RATE))
 
 
 def test_where_the_baseline_lands_feet_first_no_optimum_lands_otherwise(monkeypatch):
