@@ -14,9 +14,11 @@
    ns per segment-step at the fixed step against section 1's plain kernel in the same run, what
    bounds its time step, the step a what-if run takes in the air and over the sand (where the tree
    steps by the contact) and that run's time, and a sweep of 1000 variants of the template (approach speed ×
-   strength, timing kept) on 2 cores (goal: under 10 s), run as a sweep runs them (each stopped
-   once its jump is decided, where the tree can: :func:`sim.whatif.engine.jump_decided`), with its
-   CPU time a variant (shared machines: compare it, in turns).
+   strength, timing kept) on 2 cores (goal: under 10 s), run as the tree's sweep runs them
+   (:func:`sim.whatif.sweep.variant_metrics`: set up in the worker threads, each stopped where the
+   tree stops it, since session 15 once its row is decided: :func:`sim.whatif.engine.row_decided`),
+   with its CPU time a variant (shared machines: compare it, in turns: ``--baseline``) and where
+   its variants stop.
 6. A filmed-jump match (hominoid6, :mod:`sim.whatif.matching`): a jump with hidden activations
    matched from its record on 2 cores (goal: under 60 s), with its score and terms.
 
@@ -30,7 +32,6 @@ taking turns, and prints each figure of both and their ratio (the best of the tu
 from __future__ import annotations
 
 import argparse
-import inspect
 import json
 import math
 import os
@@ -352,36 +353,9 @@ def air_step(model: Any) -> str:
     )
 
 
-def metrics_settled_s(result: Any) -> float | None:
-    """The time (s) of the last sample that changes a metric a sweep reports that a landing can
-    change: the record's peaks of the ground reaction and of each joint's force and moment, and the
-    nearest mark in the sand (from the landing on); the earliest an exact stop could end the run.
-    ``None`` without a landing."""
-    from sim.phases import phase
-    from sim.simulation import contact_point_paths
-
-    landing = phase(result.phases, "landing")
-    if landing is None:
-        return None
-    points = contact_point_paths(result.model, result.positions, result.angles)[landing.i_start :, :, 0]
-    marks = np.where(result.contact_forces[landing.i_start :, :, 1] > 0.0, points, np.inf).min(axis=1)
-    sizes = [
-        np.hypot(result.ground_reaction[:, 0], result.ground_reaction[:, 1]),
-        *np.hypot(result.joint_forces[..., 0], result.joint_forces[..., 1]).T,
-        *np.abs(result.joint_moments).T,
-    ]
-
-    def last_rise(a: np.ndarray) -> int:
-        top = np.maximum.accumulate(a)
-        return int(np.flatnonzero(top[1:] > top[:-1]).max(initial=-1)) + 1
-
-    return float(result.t[max(landing.i_start + last_rise(-marks), *map(last_rise, sizes))])
-
-
 def torque_driven(n: int, reps: int) -> None:
-    from sim.whatif.engine import simulate as run_setup, simulate_many
+    from sim.whatif.engine import simulate as run_setup
     from sim.whatif.templates import template_baseline
-    from sim.whatif.torque_baseline import varied
 
     print("5. the torque-driven long-jump template (hominoid6, generators, Hunt-Crossley, wobbling masses), 1.5 s")
     body = BODIES["hominoid6"]
@@ -426,37 +400,45 @@ def torque_driven(n: int, reps: int) -> None:
         {"approach_speed_scale": rng.uniform(0.85, 1.15), "thrust_scale": {"knee": rng.uniform(0.8, 1.2)}}
         for _ in range(n)
     ]
-    t = time.perf_counter()
-    setups = [varied(tb, v, rematch=False)[0].setup for v in variants]
-    build = time.perf_counter() - t
-    # as a sweep runs them (sim.whatif.sweep.variant_metrics): each stopped once its jump is decided,
-    # where this tree's engine can
-    decided = {"until_decided": True} if "until_decided" in inspect.signature(simulate_many).parameters else {}
+    # as a sweep runs them (sim.whatif.sweep.variant_metrics: each variant set up in its worker thread
+    # and stopped where this tree's sweep stops it), its rows counted
+    from sim.whatif.strategy import TorqueStrategy
+    from sim.whatif.sweep import variant_metrics
+
+    strategy = TorqueStrategy(tb, keep_timing=True)
+    variant_metrics(strategy, variants[:2], duration_s=1.5, output_hz=200, workers=2)
     load = os.getloadavg()[0]
     t, cpu = time.perf_counter(), time.process_time()
-    results = simulate_many(setups, duration_s=1.5, output_hz=200, workers=2, **decided)
+    rows = variant_metrics(strategy, variants, duration_s=1.5, output_hz=200, workers=2)
     wall2, cpu2 = time.perf_counter() - t, time.process_time() - cpu
-    done = [x for x in results if hasattr(x, "metrics")]
-    dist = [x.metrics["official_distance_m"] for x in done if x.metrics.get("official_distance_m")]
-    simulated = sum(float(x.t[-1] - x.t[0]) for x in done) / max(1, len(done))
+    dist = [r["official_distance_m"] for r in rows if r.get("official_distance_m")]
     FIGURES[f"sweep of {n} (hominoid6, 2 workers): s of simulation"] = wall2
     FIGURES[f"sweep of {n}: CPU s of simulation"] = cpu2
     FIGURES[f"sweep of {n}: CPU ms a variant"] = cpu2 / n * 1e3
-    FIGURES[f"sweep of {n}: simulated s per variant"] = simulated
-    FIGURES[f"sweep of {n}: s building the setups"] = build
     print(
-        f"   sweep of {n} variants on 2 cores (load {load:.1f}): {wall2:.2f} s of simulation ({wall2 / n * 1e3:.1f} ms "
-        f"each; goal < 10 s for 1000: {'met' if wall2 * 1000 / n < 10 else 'NOT met'}); {cpu2:.1f} s of CPU "
-        f"({cpu2 / n * 1e3:.1f} ms a variant: {cpu2 / n * 1000 / 2:.1f} s for 1000 on two idle cores) + "
-        f"{build:.2f} s building the setups; {n - len(done)} failed; {simulated:.3f} s simulated per variant"
-        f"{' (stopped once decided)' if decided else ''}; official distances {min(dist):.2f}-{max(dist):.2f} m"
+        f"   sweep of {n} variants on 2 cores (load {load:.1f}), set up and run as a sweep runs them: {wall2:.2f} s "
+        f"({wall2 / n * 1e3:.1f} ms each; goal < 10 s for 1000: {'met' if wall2 * 1000 / n < 10 else 'NOT met'}); "
+        f"{cpu2:.1f} s of CPU ({cpu2 / n * 1e3:.1f} ms a variant: {cpu2 / n * 1000 / 2:.1f} s for 1000 on two idle "
+        f"cores); {sum('error' in r for r in rows)} failed; official distances {min(dist):.2f}-{max(dist):.2f} m"
     )
-    settled = np.array([s for s in map(metrics_settled_s, done) if s is not None])
-    FIGURES[f"sweep of {n}: s its metrics last change"] = float(settled.mean())
-    print(
-        f"   the sweep's metrics (load peaks, the mark) last change at {settled.mean():.3f} s on average "
-        f"({np.mean(settled > 1.4) * 100:.1f} % after 1.4 s, the latest {settled.max():.3f} s; {settled.size} landings)"
-    )
+    stops = sweep_stops(strategy, variants[: max(2, n // 10)])
+    if stops is not None:
+        FIGURES[f"sweep of {n}: simulated s per variant"] = stops
+        print(f"   its variants stop at {stops:.3f} s on average (of 1.5 s; {max(2, n // 10)} of them)")
+
+
+def sweep_stops(strategy: Any, variants: list[dict]) -> float | None:
+    """Where a sweep stops its variants (s, on average), as this tree's sweep rule says
+    (:func:`sim.whatif.engine.row_decided`); ``None`` where this tree has no such rule."""
+    try:
+        from sim.whatif.engine import row_decided, simulate as run_setup
+    except ImportError:
+        return None
+    ends = []
+    for v in variants:
+        setup = strategy.setup_for(v, rematch=False)[0]
+        ends.append(run_setup(setup, duration_s=1.5, output_hz=200, stop=row_decided(setup, 1.5, 200)).t[-1])
+    return float(np.mean(ends))
 
 
 def film_match() -> None:
