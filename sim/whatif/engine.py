@@ -175,7 +175,8 @@ def row_decided(setup: Setup, duration_s: float, output_hz: float) -> StopRule:
       body that later falls back that far behind its mark would be cut short).
 
     A variant that never lands runs to the end.  Exact where the phases and the loads are concerned
-    (the record cut there is, to the bit, the whole run's first samples)."""
+    (the record cut there is, to the bit, the whole run's first samples).  One rule for one run: it
+    keeps the landing's start once it is decided."""
     points = default_contact_points(setup.body)
     seg, r = contact_arrays(setup.body, points)
     samples = max(1, round(duration_s * output_hz)) + 1
@@ -183,29 +184,42 @@ def row_decided(setup: Setup, duration_s: float, output_hz: float) -> StopRule:
     pit = setup.ground.pit_start_m if setup.ground is not None and setup.ground.pit is not None else None
 
     shortest = round(MIN_RUN_S * output_hz)
+    landed: list[int] = []  # the landing's first sample, once the phases and the impact are decided
 
     def decided(record: dict[str, np.ndarray]) -> bool:
-        t = record["t"]
-        contact = record["cf"][..., 1].sum(axis=1) > 0.0
-        # a cheap look first: the flight (its samples without contact and at most shortest - 1 of
-        # each run of contact merged into it) must be long enough for phases_settled to say yes
-        touches = int(np.count_nonzero(np.diff(contact.view(np.int8)))) // 2 + 1
-        if t.size + np.count_nonzero(~contact) + (shortest - 1) * touches < samples:
-            return False
-        phases = jump_phases(t, contact)
-        flight, landing = phase(phases, "flight"), phase(phases, "landing")
-        if flight is None or landing is None or flight.i_start == 0 or t.size < landing.i_start + impact:
-            return False
-        if not phases_settled(contact, landing.i_start, flight.i_end - flight.i_start, samples, shortest):
-            return False
+        if not landed:
+            landing_start = _landing_decided(record, samples, impact, shortest)
+            if landing_start is None:
+                return False
+            landed.append(landing_start)
         if pit is None:
             return True
-        pos, th = record["pos"][landing.i_start :, seg], record["th"][landing.i_start :, seg]
+        pos, th = record["pos"][landed[0] :, seg], record["th"][landed[0] :, seg]
         x = pos[..., 0] + np.cos(th) * r[:, 0] - np.sin(th) * r[:, 1]  # sim.simulation.contact_point_paths
-        mark = float(x[record["cf"][landing.i_start :, :, 1] > 0.0].min())
+        mark = float(x[record["cf"][landed[0] :, :, 1] > 0.0].min())
         return mark < pit or bool((x[-1] >= mark + MARK_CLEARANCE_M).all())
 
     return decided
+
+
+def _landing_decided(record: dict[str, np.ndarray], samples: int, impact: int, shortest: int) -> int | None:
+    """The first sample of the landing in a record cut short of its ``samples`` samples, once it has
+    a take-off, a flight and a landing whose phases are the whole record's (:func:`phases_settled`;
+    then so are those of any longer cut) and the landing's first ``impact`` samples; else ``None``."""
+    t = record["t"]
+    contact = record["cf"][..., 1].sum(axis=1) > 0.0
+    # a cheap look first: the flight (its samples without contact and at most shortest - 1 of
+    # each run of contact merged into it) must be long enough for phases_settled to say yes
+    touches = int(np.count_nonzero(np.diff(contact.view(np.int8)))) // 2 + 1
+    if t.size + np.count_nonzero(~contact) + (shortest - 1) * touches < samples:
+        return None
+    phases = jump_phases(t, contact)
+    flight, landing = phase(phases, "flight"), phase(phases, "landing")
+    if flight is None or landing is None or flight.i_start == 0 or t.size < landing.i_start + impact:
+        return None
+    if not phases_settled(contact, landing.i_start, flight.i_end - flight.i_start, samples, shortest):
+        return None
+    return landing.i_start
 
 
 def phases_settled(contact: np.ndarray, landing_start: int, flight_samples: int, samples: int, shortest: int) -> bool:
