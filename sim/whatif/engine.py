@@ -82,8 +82,10 @@ LANDING_IMPACT_S = 0.1
 #: (touching or not) lies at least this far (m) ahead of it (:func:`row_decided`).  Chosen on the
 #: records of 1450 variants run to 1.5 s (the bench's 1000; 450 with strength ×0.4-1.5 at hip, knee
 #: and ankle, approach ×0.6-1.25, knee timing ±0.03 s, knee and trunk posture ±15°): at 0.05 m no
-#: stop came before the mark's last change; at 0 m 20 did (a body lying at its mark, sliding back a
-#: few millimetres, or its head falling back 0.35-0.6 m behind the heels 0.6-0.75 s after the touch).
+#: stop came before the mark's last change; at 0 m 24 did (a body lying at its mark, sliding back a
+#: few millimetres, or its head falling back behind the heels 0.6-0.75 s after the touch).  With it,
+#: the sweep's rows were the whole runs' on those, on 300 more (a 62 kg athlete: take-off duration,
+#: arm stop, hip strength, trunk posture) and on 300 of segments12's.
 MARK_CLEARANCE_M = 0.05
 
 
