@@ -228,9 +228,17 @@ class SimulationResultDocument(BaseModel):
         "its first 0.1 s: peak_joint_force_bw, peak_joint_moment_nm and peak_ground_reaction_bw over the record "
         "up to load_peaks_until_s (s: 0.1 s after the first touch of the landing; null without a landing, then "
         "the whole record), landing_peak_ground_reaction_bw over the impact alone. Each variant stops once its "
-        "row is decided, before the body has come to rest in the pit.",
+        "row is decided, before the body has come to rest in the pit. A 2-D row also gives "
+        "takeoff_peak_joint_power_w ({joint: W} per side) and, for a landing in the sand, landing_trunk_turn_deg "
+        "and landing_first_touch_ahead_of_com_m (what judges a feet-first landing), and its warnings: the "
+        "landing_not_feet_first and beyond_human_range warnings a single run of it would carry of its result.",
     )
-    best: dict[str, Any] | None = Field(None, description="A sweep's best row by its objective.")
+    best: dict[str, Any] | None = Field(
+        None,
+        description="A sweep's best row by its objective: {index, value, variations, warnings, passed_over}. "
+        "Rows with warnings are passed over wherever a row without any scores (passed_over: how many warned rows "
+        "scored higher); warnings are the chosen row's, not empty only where every scored row has some.",
+    )
     baseline: dict[str, Any] | None = Field(
         None,
         description="What the baseline is: source (a template, matched film, or a reproduced jump), driven_by "

@@ -149,18 +149,27 @@ def result_warnings(
 
 def landing_warnings(result: SimulationResult) -> list[dict[str, Any]]:
     """A ``landing_not_feet_first`` warning for a long jump that lands as no jumper lands
-    (:func:`sim.whatif.technique.landing_turn_and_heels`, the search's landing penalty's figures):
-    the trunk turned more than :data:`sim.whatif.technique.LANDING_TRUNK_TURN_DEG` in the flight or
-    from the touch-down to the landing, or the first touch in the sand behind the CoM (a fall forward, on the
-    seat or the face: Hay 1986).  Its official distance, landing loads and whatever else the
-    landing sets come from that landing, so the warning names them.  Nothing for a run without a
-    sand pit's landing (a skating jump, a run cut before it)."""
-    from sim.whatif.technique import LANDING_TRUNK_TURN_DEG, landing_turn_and_heels
+    (:func:`sim.whatif.technique.landing_turn_and_heels`, the search's landing penalty's figures;
+    :func:`landing_warnings_of`).  Nothing for a run without a sand pit's landing (a skating jump,
+    a run cut before it)."""
+    from sim.whatif.technique import landing_turn_and_heels
 
     judged = landing_turn_and_heels(result) if result.metrics.get("official_distance_m") is not None else None
     if judged is None:
         return []
-    turn, heels = judged
+    return landing_warnings_of(*judged, model=result.body.model)
+
+
+def landing_warnings_of(turn_deg: float, first_touch_ahead_m: float | None, *, model: str) -> list[dict[str, Any]]:
+    """The ``landing_not_feet_first`` warning (a list of none or one) for a long jump whose trunk
+    turned ``turn_deg`` (deg) in the flight or from the touch-down to the landing, its first touch
+    in the sand ``first_touch_ahead_m`` (m) ahead of the CoM (None: unknown): a turn beyond
+    :data:`sim.whatif.technique.LANDING_TRUNK_TURN_DEG`, or a first touch behind the CoM (a fall
+    forward, on the seat or the face: Hay 1986).  Its official distance, landing loads and whatever
+    else the landing sets come from that landing, so the warning names them."""
+    from sim.whatif.technique import LANDING_TRUNK_TURN_DEG
+
+    turn, heels = turn_deg, first_touch_ahead_m
     if turn <= LANDING_TRUNK_TURN_DEG and (heels is None or heels >= 0.0):
         return []
     faults = []
@@ -172,7 +181,7 @@ def landing_warnings(result: SimulationResult) -> list[dict[str, Any]]:
         faults.append(f"the first touch in the sand is {-heels:.2f} m behind the centre of mass")
     one_leg = (
         " hominoid6's one leg stands for both, so no free leg swings forward to check the rotation: segments12 has two."
-        if result.body.model == "hominoid6"
+        if model == "hominoid6"
         else ""
     )
     return [
@@ -183,6 +192,6 @@ def landing_warnings(result: SimulationResult) -> list[dict[str, Any]]:
             trunk_turn_deg=round(turn, 1),
             limit_deg=LANDING_TRUNK_TURN_DEG,
             first_touch_ahead_of_com_m=None if heels is None else round(heels, 3),
-            model=result.body.model,
+            model=model,
         )
     ]

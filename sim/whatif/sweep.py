@@ -18,6 +18,8 @@ from sim.simulation import SimulationError, SimulationResult, in_parallel
 
 from .baseline import Baseline
 from .engine import LANDING_IMPACT_S, row_decided, simulate
+from .human_range import landing_warnings_of, result_warnings, takeoff_peak_joint_power_w
+from .technique import landing_turn_and_heels
 from .variations import BOUNDS, VariationError, validate_variations
 
 if TYPE_CHECKING:
@@ -142,15 +144,48 @@ def expand_sweep(
 
 def best_rows(rows: Sequence[Mapping[str, Any]], objectives: Sequence[str] = OBJECTIVES) -> dict[str, dict[str, Any]]:
     """The row with the largest value of each objective: ``{objective: {"index", "value",
-    "variations"}}``; objectives no row has a finite value for are left out."""
+    "variations", "warnings", "passed_over"}}``; objectives no row has a finite value for are left out.
+
+    A row with warnings (:func:`row_warnings`: a landing no jumper makes, a figure beyond human
+    range) is passed over wherever a row without any has a finite value: ``passed_over`` counts
+    the warned rows that scored higher, ``warnings`` are the chosen row's (not empty only where
+    every scored row has some)."""
     best: dict[str, dict[str, Any]] = {}
     for obj in objectives:
         scored = [(r["metrics"].get(obj), i) for i, r in enumerate(rows)]
         scored = [(v, i) for v, i in scored if isinstance(v, (int, float)) and math.isfinite(v)]
+        clean = [(v, i) for v, i in scored if not rows[i].get("warnings")]
         if scored:
-            v, i = max(scored, key=lambda s: (s[0], -s[1]))
-            best[obj] = {"index": i, "value": float(v), "variations": rows[i]["variations"]}
+            v, i = max(clean or scored, key=lambda s: (s[0], -s[1]))
+            best[obj] = {
+                "index": i,
+                "value": float(v),
+                "variations": rows[i]["variations"],
+                "warnings": list(rows[i].get("warnings") or []),
+                "passed_over": sum(1 for w, k in scored if w > v and rows[k].get("warnings")),
+            }
     return best
+
+
+def row_warnings(
+    metrics: Mapping[str, Any], *, model: str, event: str | None, sex: str, mass_kg: float
+) -> list[dict[str, Any]]:
+    """What a single what-if run of a 2-D row would warn of its result, from the row's figures
+    (:func:`row_metrics`): a landing that is not feet first
+    (:func:`sim.whatif.human_range.landing_warnings_of`), and, for a torque-driven athlete's
+    ``event`` (None for a reproduction, as a single run), figures beyond human range
+    (:func:`sim.whatif.human_range.result_warnings`).  Nothing for a row that failed."""
+    if "error" in metrics:
+        return []
+    out = []
+    if metrics.get("landing_trunk_turn_deg") is not None:
+        out += landing_warnings_of(
+            metrics["landing_trunk_turn_deg"], metrics.get("landing_first_touch_ahead_of_com_m"), model=model
+        )
+    if event is not None:
+        power = metrics.get("takeoff_peak_joint_power_w") or {}
+        out += result_warnings(metrics, event=event, sex=sex, mass_kg=mass_kg, peak_joint_power_w=power)
+    return out
 
 
 def row_metrics(result: SimulationResult) -> dict[str, Any]:
@@ -163,8 +198,16 @@ def row_metrics(result: SimulationResult) -> dict[str, Any]:
     window ends (s; ``None`` without a landing: the whole record).  The take-off's peaks, which the
     issue's load checks and objectives read, are the run's own.  So a row is decided by its
     landing's impact and its mark (:func:`sim.whatif.engine.row_decided`), not by the body rocking
-    in the pit until the run's end."""
+    in the pit until the run's end.
+
+    What :func:`row_warnings` judges the row by comes with it: ``takeoff_peak_joint_power_w``
+    ({joint: W} per side, :func:`sim.whatif.human_range.takeoff_peak_joint_power_w`), and for a
+    landing in the sand ``landing_trunk_turn_deg`` (deg) and ``landing_first_touch_ahead_of_com_m``
+    (m; :func:`sim.whatif.technique.landing_turn_and_heels`), else ``None``."""
     out = dict(result.metrics)
+    out["takeoff_peak_joint_power_w"] = takeoff_peak_joint_power_w(result)
+    judged = landing_turn_and_heels(result) if out.get("official_distance_m") is not None else None
+    out["landing_trunk_turn_deg"], out["landing_first_touch_ahead_of_com_m"] = judged or (None, None)
     landing = phase(result.phases, "landing")
     out["load_peaks_until_s"] = None
     if landing is None:

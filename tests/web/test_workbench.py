@@ -732,7 +732,30 @@ def test_run_a_what_if(page, api):
     assert page.locator(".sweep table.list tbody tr").count() == 3 and page.locator(".sweep tr.best").count() == 1
     assert "Approach speed (× baseline) = 1.100" in best.inner_text()
     assert page.locator(".sweep table.list th").first.get_attribute("title") == "approach_speed_scale"
+    # each row shows the API's warnings of it as badges (none for a skating jump's rows: no sand to land in)
+    listed = api.get("/simulations", params={"athlete_id": STATE["athlete_id"]}).json()["items"]
+    swept = [api.get(f"/simulations/{s['id']}").json() for s in listed if s["model"] != "skater3d"]
+    (rows,) = [s["result"]["rows"] for s in swept if s["request"].get("sweep")]
+    shown = page.locator(".sweep table.list tbody td[data-cell=warnings]").evaluate_all(
+        "(cells) => cells.map((c) => [...c.querySelectorAll('.badge')].map((b) => b.dataset.code))"
+    )
+    assert shown == [[w["code"] for w in r["warnings"]] for r in rows]
     shoot(page, "08-whatif-sweep")
+    # a long jump's row that lands head first: its badge says so, the warning's message on hover
+    landing = {"code": "landing_not_feet_first", "message": "This jump does not land feet first: the trunk turns 271°."}
+    page.evaluate(
+        """async (w) => {
+          const { render } = await import("preact");
+          const { html } = await import("/static/lib/html.js");
+          const { RowWarnings } = await import("/static/pages/whatif.js");
+          const box = document.createElement("div"); box.id = "row-warnings-test"; document.body.prepend(box);
+          render(html`<${RowWarnings} warnings=${[w]} />`, box);
+        }""",
+        landing,
+    )
+    badge = page.locator("#row-warnings-test .badge.high")
+    assert badge.inner_text() == "not feet first" and badge.get_attribute("title") == landing["message"]
+    page.evaluate("document.getElementById('row-warnings-test').remove()")
 
 
 def test_skater_in_3d(page, api):

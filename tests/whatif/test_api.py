@@ -350,9 +350,13 @@ def test_sweep_split_into_chunk_jobs_equals_single_simulations(client, club, ath
     res = body["result"]
     assert len(res["rows"]) == 9 and res["sweep"]["count"] == 9
     assert res["rows"][0]["variations"] == {"approach_speed_scale": 0.95, "thrust_scale": {"knee": 0.9}}
-    best = res["best"]
-    assert best["value"] == max(row["metrics"]["horizontal_distance_m"] for row in res["rows"])
-    assert res["rows"][best["index"]]["variations"]["approach_speed_scale"] == 1.05
+    # the best row passes over the rows warned of (sim.whatif.sweep.best_rows) wherever others score
+    best, clean = res["best"], [row for row in res["rows"] if not row["warnings"]]
+    assert best["value"] == max(row["metrics"]["horizontal_distance_m"] for row in clean or res["rows"])
+    assert best["passed_over"] == sum(
+        1 for row in res["rows"] if row["warnings"] and row["metrics"]["horizontal_distance_m"] > best["value"]
+    )
+    assert best["warnings"] == ([] if clean else res["rows"][best["index"]]["warnings"])
     assert "metric_vs_parameter" in " ".join(body["artifacts"])
     one = res["rows"][5]
     # a sweep keeps each variant's activation timing (issue 10: matching it again per variant would
@@ -380,9 +384,13 @@ def test_sweep_split_into_chunk_jobs_equals_single_simulations(client, club, ath
         "peak_ground_reaction_bw",
         "landing_peak_ground_reaction_bw",
     )
+    row_only = ("load_peaks_until_s", "takeoff_peak_joint_power_w", "landing_trunk_turn_deg")
     assert {k: v for k, v in alone["metrics"].items() if k not in impact} == {
-        k: v for k, v in one["metrics"].items() if k not in (*impact, "load_peaks_until_s")
+        k: v for k, v in one["metrics"].items() if k not in (*impact, *row_only, "landing_first_touch_ahead_of_com_m")
     }
+    # and the row carries the warnings the single run carries of its result (its landing, human range)
+    judged = ("landing_not_feet_first", "beyond_human_range")
+    assert one["warnings"] == [w for w in alone["warnings"] if w["code"] in judged]
     until = one["metrics"]["load_peaks_until_s"]
     assert until == pytest.approx(alone["metrics"]["landing_time_s"] + 0.1)
     cut = np.array(alone["result"]["t"]) < until - 0.5 / SHORT["output_rate_hz"]

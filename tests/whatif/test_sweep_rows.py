@@ -8,7 +8,8 @@ import pytest
 from sim.body import build_body
 from sim.whatif.engine import LANDING_IMPACT_S, phases_settled, row_decided, simulate
 from sim.whatif.strategy import TorqueStrategy
-from sim.whatif.sweep import row_metrics, variant_metrics
+from sim.whatif.human_range import landing_warnings, result_warnings, takeoff_peak_joint_power_w
+from sim.whatif.sweep import best_rows, row_metrics, row_warnings, variant_metrics
 from sim.whatif.templates import template_baseline
 from sim.whatif.torque_baseline import DURATION_S
 
@@ -87,3 +88,31 @@ def test_phases_settle_once_no_longer_flight_can_come():
     assert not phases_settled(blip, 50, 40, 121, 2) and phases_settled(blip, 50, 40, 120, 2)
     bounce = np.r_[np.ones(10), np.zeros(40), [True]].astype(bool)  # the landing only just begun
     assert not phases_settled(bounce, 50, 40, 51, 2)
+
+
+def test_a_row_carries_the_warnings_of_its_whole_run(runs):
+    """A row is warned of what a single run of it is (sim.whatif.sweep.row_warnings, from the row's
+    figures): the template's head-first landing, as landing_warnings reads it off the whole run, and
+    nothing for the run that falls short of the pit (no landing in the sand to judge)."""
+    strategy, whole, _ = runs
+    for run in whole:
+        row = row_metrics(run)
+        expected = landing_warnings(run) + result_warnings(
+            run.metrics, event="long_jump", sex="male", mass_kg=70.0, peak_joint_power_w=takeoff_peak_joint_power_w(run)
+        )
+        assert row_warnings(row, model="hominoid6", event=strategy.baseline.event, sex="male", mass_kg=70.0) == expected
+    assert [
+        w["code"] for w in row_warnings(row_metrics(whole[0]), model="hominoid6", event=None, sex="male", mass_kg=70.0)
+    ] == ["landing_not_feet_first"]
+    assert row_metrics(whole[3])["landing_trunk_turn_deg"] is None
+
+
+def test_the_best_row_passes_over_warned_rows_while_others_score():
+    def row(distance, warned):
+        return {"variations": {}, "metrics": {"official_distance_m": distance}, "warnings": [{"code": "x"}] * warned}
+
+    rows = [row(5.0, False), row(6.0, True), row(5.5, False), row(5.8, True), row(None, False)]
+    best = best_rows(rows, ["official_distance_m"])["official_distance_m"]
+    assert (best["index"], best["value"], best["passed_over"], best["warnings"]) == (2, 5.5, 2, [])
+    (alone,) = best_rows([row(6.0, True), row(5.0, True)], ["official_distance_m"]).values()
+    assert (alone["index"], alone["passed_over"], alone["warnings"]) == (0, 0, [{"code": "x"}])

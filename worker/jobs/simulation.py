@@ -41,7 +41,7 @@ from sim.whatif.human_range import BeyondHumanRange, landing_warnings, result_wa
 from sim.whatif.matching import match_film, match_warning
 from sim.whatif.optimise import optimise
 from sim.whatif.strategy import ReproductionStrategy, TorqueStrategy, reached_notes
-from sim.whatif.sweep import best_rows, expand_sweep, merged, variant_metrics
+from sim.whatif.sweep import best_rows, expand_sweep, merged, row_warnings, variant_metrics
 from sim.whatif.technique import Technique
 from sim.whatif.templates import template_baseline
 from sim.whatif.variations import validate_variations
@@ -405,7 +405,15 @@ def _objective(p: Prepared) -> str:
 
 
 def _sweep_summary(p: Prepared, pairs, metrics: list[dict]) -> dict[str, Any]:
+    """The sweep's rows (a 2-D row with the warnings a single run of it would carry of its result,
+    :func:`sim.whatif.sweep.row_warnings`) and its best rows (warned rows passed over where others score)."""
     rows = [{"variations": req, "metrics": m} for (req, _), m in zip(pairs, metrics)]
+    if p.model != "skater3d":
+        event = p.baseline.event if isinstance(p.strategy, TorqueStrategy) else None
+        for r in rows:
+            r["warnings"] = row_warnings(
+                r["metrics"], model=p.model, event=event, sex=p.athlete["sex"], mass_kg=p.athlete["mass_kg"]
+            )
     per_objective = best_rows(rows)
     objective = _objective(p)
     sweep = p.request["sweep"]
@@ -555,7 +563,8 @@ def _torque_source(p: Prepared, result: dict, variant: SimulationResult) -> tupl
 
 
 def _load_and_sweep_notes(loads: dict, extra: dict) -> list[dict]:
-    """Notes on joint forces raised by more than 20 % and on sweep variants that failed."""
+    """Notes on joint forces raised by more than 20 %, on sweep variants that failed and on warned
+    rows the sweep's best passed over."""
     warnings: list[dict] = []
     if loads["flagged"]:
         warnings.append(
@@ -572,6 +581,16 @@ def _load_and_sweep_notes(loads: dict, extra: dict) -> list[dict]:
                 "note",
                 f"{extra['sweep']['failed']} sweep variant(s) could not be simulated; their rows carry the error.",
                 failed=extra["sweep"]["failed"],
+            )
+        )
+    best = extra.get("sweep", {}).get("best") or {}
+    if best.get("passed_over"):
+        warnings.append(
+            warning(
+                "note",
+                f"The sweep's best row passes over {best['passed_over']} row(s) that scored higher but carry "
+                "warnings (a landing no jumper makes, or a figure beyond human range): each row lists its own.",
+                passed_over=best["passed_over"],
             )
         )
     return warnings

@@ -128,6 +128,21 @@ function SimulationResult({ sim }) {
   </div>`;
 }
 
+// The words a sweep row's warning badge shows (its message on hover).
+const ROW_WARNING_WORDS = { landing_not_feet_first: "not feet first", beyond_human_range: "beyond human range" };
+
+// A sweep row's warnings (sim.whatif.sweep.row_warnings) as badges, each its message on hover.
+export function RowWarnings({ warnings }) {
+  return (warnings || []).map((w) => html`<span class="badge high" data-code=${w.code} title=${w.message}>${ROW_WARNING_WORDS[w.code] || w.code}</span> `);
+}
+
+// What the sweep's best row passed over, or that every row carries a warning (sim.whatif.sweep.best_rows).
+function sweepBestCaveat(best) {
+  if (best.warnings && best.warnings.length) return " Every row that scores carries a warning, this one too: read it with care.";
+  if (best.passed_over) return ` ${best.passed_over} row(s) that scored higher carry warnings and were passed over.`;
+  return "";
+}
+
 function SweepBuilder({ jump, athlete, model, duration, options, variations }) {
   const [param, setParam] = useState(options[0] ? options[0].id : "");
   const [from, setFrom] = useState("");
@@ -171,9 +186,10 @@ function SweepBuilder({ jump, athlete, model, duration, options, variations }) {
     <${FieldError} error=${error} field=${["sweep", "variations"]} />
     ${job ? html`<${Progress} ...${jobProgress("Sweep", job)} />` : null}
     ${rows.length ? html`<${Chart} title=${`${objectiveLabel} against ${paramLabel}`} x=${x} series=${series} xLabel=${paramLabel} sync="sweep" points=${true} />
-      <table class="list"><thead><tr><th title=${param}>${paramLabel}</th><th title=${objective}>${objectiveLabel}</th></tr></thead><tbody>${rows.map((r) => html`<tr class=${best && value(best) === value(r) ? "best" : ""}>
-        <td class="num">${fmt(value(r), 3)}</td><td class="num">${r.metrics ? fmt(r.metrics[objective], 3) : r.error ? r.error.message || "failed" : "–"}</td></tr>`)}</tbody></table>
-      ${best ? html`<p data-testid="sweep-best">Best: <span title=${param}>${paramLabel}</span> = <b>${fmt(value(best), 3)}</b> gives <span title=${objective}>${objectiveLabel}</span> ${fmt(sim.result.best.value, 3)}.</p>` : null}` : null}
+      <table class="list"><thead><tr><th title=${param}>${paramLabel}</th><th title=${objective}>${objectiveLabel}</th><th>Warnings</th></tr></thead><tbody>${rows.map((r) => html`<tr class=${best && value(best) === value(r) ? "best" : ""}>
+        <td class="num">${fmt(value(r), 3)}</td><td class="num">${r.metrics ? fmt(r.metrics[objective], 3) : r.error ? r.error.message || "failed" : "–"}</td>
+        <td data-cell="warnings"><${RowWarnings} warnings=${r.warnings} /></td></tr>`)}</tbody></table>
+      ${best ? html`<p data-testid="sweep-best">Best: <span title=${param}>${paramLabel}</span> = <b>${fmt(value(best), 3)}</b> gives <span title=${objective}>${objectiveLabel}</span> ${fmt(sim.result.best.value, 3)}.${sweepBestCaveat(sim.result.best)}</p>` : null}` : null}
     <${FormError} error=${error} fields=${["sweep", "variations"]} />
   </section>`;
 }
