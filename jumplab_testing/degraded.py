@@ -5,7 +5,7 @@ free flight (g = 9.81 m/s²), two blue markers crossing fast (5.2 m/s apart), a 
 circle (2.5 m/s). Each degradation is an option of ``render_scene``: motion blur along the
 velocity (the exposure integrated over sub-frames), uneven light and flicker, sensor noise and
 heavy H.264 compression (libx264 through the ``imageio-ffmpeg`` wheel's ffmpeg, yuv420p as phones
-write it), camera shake (the whole image moved, the truth with it), static same-colour distractors,
+write it) or HEVC (libx265, ``hvc1`` in MOV as iPhones write it, 8-bit, 10-bit or 10-bit HLG), camera shake (the whole image moved, the truth with it), static same-colour distractors,
 any capture rate for the same motion, a ball thrown out of the top of the frame and falling back.
 
 ``visible`` is the share of a marker's ink inside the image; ``whole`` marks the frames where a
@@ -121,8 +121,11 @@ def render_scene(
     h264_crf: int | None = None,
     container_fps: float | None = None,
     seed: int = 3,
+    hevc_crf: int | None = None,
+    hevc_depth: str = "8bit",
 ) -> DegradedClip:
-    """Render the scene to ``path`` (H.264 MP4 when ``h264_crf`` is given, else lossless FFV1 AVI)."""
+    """Render the scene to ``path`` (H.264 MP4 when ``h264_crf`` is given, HEVC when ``hevc_crf``
+    is, as ``_write_hevc`` writes it, else lossless FFV1 AVI)."""
     names = list(names or MARKERS)
     frames = int(round(duration_s * capture_fps))
     rng = np.random.default_rng(seed)
@@ -167,7 +170,10 @@ def render_scene(
         canvas += 0.5
         images.append(np.clip(canvas, 0, 255, out=canvas).astype(np.uint8))
     whole = _whole(names, truth, visible, spots)
-    _write(Path(path), images, container_fps or capture_fps, h264_crf)
+    if hevc_crf is not None:
+        _write_hevc(Path(path), images, container_fps or capture_fps, hevc_crf, hevc_depth)
+    else:
+        _write(Path(path), images, container_fps or capture_fps, h264_crf)
     return DegradedClip(Path(path), names, float(capture_fps), truth, visible, whole)
 
 
@@ -244,6 +250,40 @@ def _write(path: Path, images: list[np.ndarray], fps: float, crf: int | None) ->
         pix_fmt_in="bgr24",
         pix_fmt_out="yuv420p",
         output_params=["-crf", str(crf), "-preset", "veryfast"],
+        macro_block_size=16,
+    )
+    gen.send(None)
+    for image in images:
+        gen.send(np.ascontiguousarray(image))
+    gen.close()
+
+
+#: An iPhone's "HDR Video": the scene's BT.709 colours converted to BT.2020 primaries and matrix and
+#: the HLG transfer (ARIB STD-B67) by zimg, 10-bit, and so tagged in x265's VUI (ffmpeg's own
+#: ``-color_trc`` and ``-color_primaries`` did not reach libx265 through ``imageio-ffmpeg``).
+HLG_FILTER = "zscale=tin=bt709:pin=bt709:min=gbr:t=arib-std-b67:p=bt2020:m=bt2020nc:r=tv,format=yuv420p10le"
+HLG_X265_PARAMS = ":colorprim=bt2020:transfer=arib-std-b67:colormatrix=bt2020nc"
+
+
+def _write_hevc(path: Path, images: list[np.ndarray], fps: float, crf: int, depth: str) -> None:
+    """HEVC as iPhones write it: libx265 (its default preset) at ``crf``, tagged ``hvc1`` (Apple's
+    sample entry) in the container ``path``'s suffix names (MOV for ``.mov``); ``depth`` "8bit"
+    (yuv420p), "10bit" (yuv420p10le, no colour tags) or "10bit_hlg" (HLG, ``HLG_FILTER``)."""
+    import imageio_ffmpeg
+
+    hlg = depth == "10bit_hlg"
+    gen = imageio_ffmpeg.write_frames(
+        str(path),
+        (WIDTH, HEIGHT),
+        fps=fps,
+        codec="libx265",
+        pix_fmt_in="bgr24",
+        pix_fmt_out="yuv420p" if depth == "8bit" else "yuv420p10le",
+        output_params=[
+            *("-crf", str(crf), "-tag:v", "hvc1"),
+            *(("-vf", HLG_FILTER) if hlg else ()),
+            *("-x265-params", "log-level=error" + (HLG_X265_PARAMS if hlg else "")),
+        ],
         macro_block_size=16,
     )
     gen.send(None)

@@ -404,7 +404,7 @@ def extract_markers(
         ambiguous |= _track_backwards(path, specs, forward, seed_frame, start, ticker, **tracking)
     ticker.finish()
     quantisers = forward.quantisers
-    if quantisers.kind is None and not isinstance(forward.reader, YuvReader):  # OpenCV's frames carry none
+    if quantisers.kind is None:  # OpenCV's frames carry none, nor HEVC's (its QPs are in its headers)
         quantisers = quantisers_under(path, forward.found.xy, seed_frame)
     filled, quality, interpolated, uncertain = _measured(
         forward.found, info, settings, capture_fps, max_gap, quantisers

@@ -29,9 +29,12 @@ class ClipMetadata(BaseModel):
     compression: dict | None = Field(
         None,
         description="The codec and its quantisers over the first 150 frames: codec, quantiser "
-        "('H264': QP 0-51, 'MPEG2': qscale 1-31, null: the codec exports none), frames_read, "
-        "qp_median and qp_p90 of the frames' mean block quantiser. On H.264 the extraction flags "
-        "as uncertain the samples the encoder's lag may put more than 2 px off.",
+        "('H264': QP 0-51 per block, 'HEVC': QP 0-51 per frame from the slice headers, 'MPEG2': "
+        "qscale 1-31, null: none known), frames_read, qp_median and qp_p90 of the frames' mean "
+        "block quantiser (HEVC: slice QP), pixel_format (e.g. 'yuv420p10le': 10-bit), transfer "
+        "('arib-std-b67': HLG, null: unspecified) and bits_per_pixel (the video stream's bits per "
+        "pixel per frame). On H.264 and HEVC the extraction flags as uncertain the samples the "
+        "encoder may put more than 2 px off.",
     )
 
 

@@ -237,12 +237,16 @@ def test_ingest_finds_repeated_frames(client, club, jump, drain, tmp_path):
     assert repeated["details"]["frames"] == sorted(repeats)
     assert clip["metadata"]["variable_frame_rate"] is False and clip["metadata"]["slow_motion_capture_fps"] is None
     # MJPEG exports no quantisers: the compression is recorded as unknown, and nothing is flagged for it.
-    assert clip["metadata"]["compression"] == {
+    compression = clip["metadata"]["compression"]
+    assert compression.pop("bits_per_pixel") > 0, compression
+    assert compression == {
         "codec": "mjpeg",
         "quantiser": None,
         "frames_read": 0,
         "qp_median": None,
         "qp_p90": None,
+        "pixel_format": "yuvj420p",
+        "transfer": None,
     }
 
 

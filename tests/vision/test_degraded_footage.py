@@ -33,7 +33,16 @@ CASES = {
     "noisy_crossing_30fps": dict(capture_fps=30, noise_sigma=8.0, h264_crf=35),
     "noisy_crossing_60fps": dict(capture_fps=60, noise_sigma=8.0, h264_crf=35),
     "noisy_crossing_120fps": dict(capture_fps=120, noise_sigma=8.0, h264_crf=35),
+    # iPhones record HEVC in MOV (``hvc1``): at the scene's size CRF 21 gives 0.10 bits per pixel
+    # per frame, an iPhone's 1080p60 at 12-17 Mbit/s (0.096-0.137); 10-bit HLG is its "HDR Video".
+    "iphone_hevc_60fps": dict(capture_fps=60, noise_sigma=8.0, hevc_crf=21),
+    "iphone_hevc_hlg_60fps": dict(capture_fps=60, noise_sigma=8.0, hevc_crf=21, hevc_depth="10bit_hlg"),
+    # Heavy HEVC (frame QPs 38-41): unflagged centres 2.0-2.3 px off before the slice QPs were read.
+    "heavy_hevc_60fps": dict(capture_fps=60, noise_sigma=8.0, hevc_crf=30),
+    "heavy_hevc_10bit_60fps": dict(capture_fps=60, noise_sigma=8.0, hevc_crf=30, hevc_depth="10bit"),
 }
+#: The codec and the kind of quantiser each container of the cases holds (``clip_compression``).
+CODECS = {".mp4": ("h264", "H264"), ".mov": ("hevc", "HEVC"), ".avi": ("ffv1", None)}
 GOALS = {
     "coverage": lambda v: v >= 0.95,
     "off_2px": lambda v: v == 0,
@@ -41,13 +50,19 @@ GOALS = {
     "out_of_view": lambda v: v == 0,
 }
 # Goals known to be missed, per case, with why: each is asserted to fail still (a strict expected
-# failure), so that the day it passes it is taken off this list. None today.
+# failure), so that the day it passes it is taken off this list.
 # At CRF 35 the encoder moves a marker's pixels with its blocks' motion, lagging the marker along
 # its path (the knee's centre 2.0-2.9 px off in 2 of 60 frames at 60 frames/s and 15 of 120 at
 # 120, the path smooth, no track check seeing it): the extraction reads each block's H.264 QP,
 # takes the lag measured for that QP and speed off, and flags the samples the spread left may put
 # more than 2 px off (vision/compression.py, measured by bench/compression_lag.py).
-KNOWN_SHORTFALLS: dict[str, set[str]] = {}
+# iPhone HDR (HLG): OpenCV's FFmpeg turns HLG into SDR on decoding, and the scene's colours come back
+# muted (the yellow ball BGR (30, 215, 230) as (51, 153, 170), the blue (225, 110, 30) as
+# (153, 86, 41), the background 112-118 as 84-87), so the request's SDR colour ranges take part of
+# a marker's blob: the toe's centre 2.09 px off in 1 of 60 frames (slice QP 32), where the
+# encoder's spread is 1.1-1.4 px (vision/compression.py HEVC_LAG_TABLE). The colours, not the
+# compression: ranges picked on the decoded frames (POST .../colour-probe) are the remedy.
+KNOWN_SHORTFALLS: dict[str, set[str]] = {"iphone_hevc_hlg_60fps": {"off_2px"}}
 
 
 @pytest.fixture
@@ -68,7 +83,8 @@ class RenderedCases(dict):
 
     def __missing__(self, name: str) -> DegradedClip:
         options = CASES[name]
-        clip = render_scene(self.folder / (name + (".mp4" if options.get("h264_crf") else ".avi")), **options)
+        suffix = ".mp4" if options.get("h264_crf") else ".mov" if options.get("hevc_crf") else ".avi"
+        clip = render_scene(self.folder / (name + suffix), **options)
         self[name] = clip
         return clip
 
@@ -97,7 +113,12 @@ def extract_through_api(client, headers, clip: DegradedClip, drain) -> tuple[np.
     assert uploaded.status_code == 201, uploaded.text
     drain()
     compression = client.get(f"/api/v1/jumps/{jump['id']}", headers=headers).json()["clip"]["metadata"]["compression"]
-    assert compression["quantiser"] == ("H264" if clip.path.suffix == ".mp4" else None), compression
+    assert (compression["codec"], compression["quantiser"]) == CODECS[clip.path.suffix], compression
+    assert compression["bits_per_pixel"] > 0, compression
+    if clip.path.suffix == ".mov":  # HEVC: each frame's slice QP, and an HDR clip's depth and transfer
+        assert compression["frames_read"] == clip.frames and 20 <= compression["qp_median"] <= 51, compression
+        hlg = CASES[clip.path.stem].get("hevc_depth") == "10bit_hlg"
+        assert compression["transfer"] == ("arib-std-b67" if hlg else None), compression
     response = client.post(f"/api/v1/jumps/{jump['id']}/extractions", headers=headers, json=clip.request())
     assert response.status_code == 202, response.text
     drain()
