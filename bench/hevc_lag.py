@@ -129,6 +129,47 @@ def hevc_table(rows: dict[str, np.ndarray]) -> list[list[tuple[float, float] | N
     return table
 
 
+def held_out(folder: Path, seed: int, crfs: list[int], fps_list: list[int]) -> None:
+    """Per clip of the held-out seed (the tests' 3; noise 8): the frames' median QP, the share of
+    whole samples flagged and the samples more than 2 px off and unflagged, without the HEVC flag
+    (``uncorrected``, as before it) and with it."""
+    import contextlib
+
+    from compression_lag import uncorrected
+
+    from jumplab_testing.degraded import render_scene, scores
+    from vision.compression import hevc_frame_quantisers
+    from vision.detect import HsvRange
+    from vision.extract import extract_markers
+    from vision.track import MarkerSpec
+
+    for fps in fps_list:
+        for crf in crfs:
+            for depth in ("8bit", "10bit"):
+                clip = render_scene(
+                    folder / "held.mov", capture_fps=fps, noise_sigma=8.0, hevc_crf=crf, hevc_depth=depth, seed=seed
+                )
+                request = clip.request()
+                specs = [
+                    MarkerSpec(m["name"], HsvRange.checked(m["hsv_low"], m["hsv_high"], m["name"]))
+                    for m in request["markers"]
+                ]
+                seeds = {n: (xy[0], xy[1]) for n, xy in request["seed_positions_px"].items()}
+                line = [
+                    f"{fps:3d} frames/s CRF {crf} {depth}: QP {np.median(hevc_frame_quantisers(str(clip.path))):.0f}"
+                ]
+                for label, context in (("before", uncorrected), ("after", contextlib.nullcontext)):
+                    with context():
+                        tracks = extract_markers(str(clip.path), specs, capture_fps=fps, seeds=seeds)
+                    flagged = tracks.status() != "measured"
+                    got = scores(clip, tracks.xy_px, flagged)
+                    line.append(
+                        f"{label}: flagged {flagged[clip.whole].mean():.0%}, unflagged > 2 px "
+                        f"{sum(s['off_2px'] for s in got.values())}, coverage {min(s['coverage'] for s in got.values()):.3f}"
+                    )
+                print(", ".join(line), flush=True)
+
+
 def main() -> int:
     from jumplab_testing.degraded import render_scene
     from vision.compression import stream_bits_per_pixel
@@ -139,7 +180,12 @@ def main() -> int:
     parser.add_argument("--fps", default="30,60,120")
     parser.add_argument("--noise", default="2,8")
     parser.add_argument("--out", type=Path, default=None, help="save the samples (npz)")
+    parser.add_argument("--held-out", action="store_true", help="only the held-out clips (seed 3), before and after")
     args = parser.parse_args()
+    if args.held_out:
+        with tempfile.TemporaryDirectory() as tmp:
+            held_out(Path(tmp), 3, [int(v) for v in args.crfs.split(",")], [int(v) for v in args.fps.split(",")])
+        return 0
     parts = []
     with tempfile.TemporaryDirectory() as tmp:
         for fps in (int(v) for v in args.fps.split(",")):

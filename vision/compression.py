@@ -13,8 +13,9 @@ parameter type).
 HEVC (iPhones' default, 8-bit or 10-bit HLG, in MOV) is measured too (``HEVC_LAG_TABLE``,
 bench/hevc_lag.py). FFmpeg's HEVC decoder exports no block quantisers, but each frame's slice QP
 is in the stream's headers (``hevc_frame_quantisers``), and each sample takes its frame's. x265's
-error is no lag: the centre scatters about the marker, more the coarser the QP, so nothing is
-moved and the samples of coarse frames are flagged. The stream's bits per pixel per frame
+error is no lag: the centre scatters about the marker, more the coarser the QP (the lags measured
+are under ``MIN_LAG_PX``, and so left, in every cell of over 100 samples), and the samples of
+coarse frames are flagged. The stream's bits per pixel per frame
 (``stream_bits_per_pixel``) is recorded but predicts nothing: on the degraded scene 0.007 bit/px
 is CRF 16 at 120 frames/s (error p99 0.6 px) and CRF 30 at 60 frames/s (1.9-2.6 px), since it
 falls with the frame rate and the noise the encoder keeps; the QP is what sets the error.

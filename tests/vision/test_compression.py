@@ -11,7 +11,7 @@ import pytest
 from av.sidedata.sidedata import Type
 
 from jumplab_testing.degraded import render_scene
-from vision.compression import QuantiserRecord, clip_compression, compression_corrected
+from vision.compression import QuantiserRecord, clip_compression, compression_corrected, hevc_frame_quantisers
 import vision.decode
 from vision.decode import YuvReader
 from vision.detect import HsvRange
@@ -28,6 +28,8 @@ def clips(tmp_path_factory):
         for crf in (23, 35)
     }
     out["ffv1"] = render_scene(folder / "lossless.avi", capture_fps=60, duration_s=0.5).path
+    for crf in (20, 32):  # HEVC as iPhones write it (libx265, hvc1, MOV)
+        out[f"hevc{crf}"] = render_scene(folder / f"hevc{crf}.mov", capture_fps=60, duration_s=0.5, hevc_crf=crf).path
     import imageio_ffmpeg
 
     for codec in ("mpeg4", "mjpeg"):
@@ -70,6 +72,27 @@ def test_the_clips_compression_follows_its_crf_and_its_codec(clips):
     for lossless_or_intra in ("ffv1", "mjpeg"):
         facts = clip_compression(str(clips[lossless_or_intra]))
         assert facts["quantiser"] is None and facts["qp_median"] is None and facts["frames_read"] == 0
+
+
+def test_an_hevc_clips_frame_quantisers_come_from_its_headers_and_follow_its_crf(clips):
+    fine, coarse = hevc_frame_quantisers(str(clips["hevc20"])), hevc_frame_quantisers(str(clips["hevc32"]))
+    assert fine is not None and coarse is not None and fine.size == coarse.size == 30  # every frame
+    assert np.median(coarse) > np.median(fine) + 6  # 12 CRF steps: the quantiser step at least doubled
+    assert hevc_frame_quantisers(str(clips[35])) is None  # H.264's come from its decoder
+    facts = clip_compression(str(clips["hevc32"]))
+    assert (facts["codec"], facts["quantiser"], facts["frames_read"]) == ("hevc", "HEVC", 30)
+    assert facts["qp_median"] == float(np.median(coarse))
+
+
+def test_hevc_samples_of_coarse_frames_are_flagged():
+    xy = _moving_track(speed_px=4.0)
+    coarse = QuantiserRecord.of_frames(np.full(40, 41.0), xy)
+    fine = QuantiserRecord.of_frames(np.full(40, 30.0), xy)
+    _, flagged = compression_corrected(xy.copy(), coarse)
+    assert flagged.all()  # HEVC_LAG_TABLE: a spread of 2.3-2.7 px at QP 40-43
+    moved, flagged_fine = compression_corrected(xy.copy(), fine)
+    assert not flagged_fine.any()
+    np.testing.assert_array_equal(moved, xy)  # no lag measured
 
 
 def _moving_track(frames: int = 40, speed_px: float = 1.0) -> np.ndarray:
