@@ -127,7 +127,11 @@ LAG_TABLE: tuple[tuple[tuple[float, float] | None, ...], ...] = (
 #: per clip; the 10-bit clips' -0.2 to -0.45 px is OpenCV's conversion of 10-bit HEVC, present at
 #: CRF 8 too, not the encoder's), and the spread grows with the QP, from 0.9-1.2 px below QP 31 to
 #: 1.9-2.6 px at 37-40 and 2.3-3.2 px above. So the samples of frames at QP 37 and up are flagged,
-#: and those at 34-37 moving 6 px/frame or more (1.71 px), by the same ``MAX_SPREAD_PX``.
+#: and those at 34-37 moving 6 px/frame or more (1.71 px), by the same ``MAX_SPREAD_PX``. Held out
+#: (``bench/hevc_lag.py --held-out``: the tests' seed 3, noise 8, CRF 21-32, 8- and 10-bit, 30-120
+#: frames/s, 36 clips): samples more than 2 px off and unflagged 85 before, 7 after (at QP 36-38,
+#: 6 of them at 120 frames/s); flagged 0-1 % at CRF 21 (an iPhone's bit rate, QP 29-33), 3-10 % at
+#: CRF 24, 54-81 % at 26 and 82-100 % from 28 on.
 HEVC_LAG_TABLE: tuple[tuple[tuple[float, float] | None, ...], ...] = (
     (None, None, (-0.0, 0.88), (-0.04, 1.0), (-0.02, 1.24)),
     (None, None, (-0.02, 1.07), (-0.06, 1.32), (-0.03, 1.43)),
