@@ -5,8 +5,9 @@ free flight (g = 9.81 m/s²), two blue markers crossing fast (5.2 m/s apart), a 
 circle (2.5 m/s). Each degradation is an option of ``render_scene``: motion blur along the
 velocity (the exposure integrated over sub-frames), uneven light and flicker, sensor noise and
 heavy H.264 compression (libx264 through the ``imageio-ffmpeg`` wheel's ffmpeg, yuv420p as phones
-write it) or HEVC (libx265, ``hvc1`` in MOV as iPhones write it, 8-bit, 10-bit or 10-bit HLG), camera shake (the whole image moved, the truth with it), static same-colour distractors,
-any capture rate for the same motion, a ball thrown out of the top of the frame and falling back.
+write it) or HEVC (libx265, ``hvc1`` in MOV as iPhones write it: 8-bit, 10-bit or 10-bit HLG),
+camera shake (the whole image moved, the truth with it), static same-colour distractors, any
+capture rate for the same motion, a ball thrown out of the top of the frame and falling back.
 
 ``visible`` is the share of a marker's ink inside the image; ``whole`` marks the frames where a
 marker is wholly in view and apart from every blob of its colour (where "which blob is it" has an
