@@ -296,7 +296,7 @@ def _measured(
     """The detections as tracks: blobs of an implausible size dropped (against the marker's recent
     size, one too small was partly hidden, also in the seed frame, and one too large two merged:
     neither is a measurement), the encoder's expected lag taken off and the samples it may leave
-    more than 2 px off flagged uncertain (``compression``, from the blocks' quantisers), samples off
+    more than 2 px off flagged uncertain (``compression``, from the QPs: H.264's blocks', HEVC's frames'), samples off
     their neighbours' path flagged uncertain, short gaps filled. Returns (xy, quality,
     interpolated, uncertain)."""
     xy, area = found.xy, found.area
