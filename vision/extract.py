@@ -298,7 +298,7 @@ def _measured(
     """The detections as tracks: blobs of an implausible size dropped (against the marker's recent
     size, one too small was partly hidden, also in the seed frame, and one too large two merged:
     neither is a measurement), the encoder's expected lag taken off and the samples it may leave
-    more than 2 px off flagged uncertain (``compression``, from the blocks' quantisers), samples off
+    more than 2 px off flagged uncertain (``compression``, from the QPs: H.264's blocks', HEVC's frames'), samples off
     their neighbours' path flagged uncertain, short gaps filled. Returns (xy, quality,
     interpolated, uncertain)."""
     xy, area = found.xy, found.area
@@ -406,7 +406,7 @@ def extract_markers(
         ambiguous |= _track_backwards(path, specs, forward, seed_frame, start, ticker, **tracking)
     ticker.finish()
     quantisers = forward.quantisers
-    if quantisers.kind is None and not isinstance(forward.reader, YuvReader):  # OpenCV's frames carry none
+    if quantisers.kind is None:  # OpenCV's frames carry none, nor HEVC's (its QPs are in its headers)
         quantisers = quantisers_under(path, forward.found.xy, seed_frame)
     filled, quality, interpolated, uncertain = _measured(
         forward.found, info, settings, capture_fps, max_gap, quantisers
