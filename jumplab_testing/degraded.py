@@ -257,6 +257,14 @@ def _write(path: Path, images: list[np.ndarray], fps: float, crf: int | None, ro
             writer.write(image)
         writer.release()
         return
+    _encoded(path, images, fps, "libx264", "yuv420p", ["-crf", str(crf), "-preset", "veryfast"])
+
+
+def _encoded(
+    path: Path, images: list[np.ndarray], fps: float, codec: str, pix_fmt: str, output_params: list[str]
+) -> None:
+    """Encode the BGR ``images`` to ``path`` by the ``imageio-ffmpeg`` wheel's ffmpeg with ``codec``
+    into ``pix_fmt`` and the encoder's ``output_params``."""
     import imageio_ffmpeg
 
     height, width = images[0].shape[:2]
@@ -264,10 +272,10 @@ def _write(path: Path, images: list[np.ndarray], fps: float, crf: int | None, ro
         str(path),
         (width, height),
         fps=fps,
-        codec="libx264",
+        codec=codec,
         pix_fmt_in="bgr24",
-        pix_fmt_out="yuv420p",
-        output_params=["-crf", str(crf), "-preset", "veryfast"],
+        pix_fmt_out=pix_fmt,
+        output_params=output_params,
         macro_block_size=16,
     )
     gen.send(None)
@@ -296,27 +304,19 @@ def _write_hevc(path: Path, images: list[np.ndarray], fps: float, crf: int, dept
     """HEVC as iPhones write it: libx265 (its default preset) at ``crf``, tagged ``hvc1`` (Apple's
     sample entry) in the container ``path``'s suffix names (MOV for ``.mov``); ``depth`` "8bit"
     (yuv420p), "10bit" (yuv420p10le, no colour tags) or "10bit_hlg" (HLG, ``HLG_FILTER``)."""
-    import imageio_ffmpeg
-
     hlg = depth == "10bit_hlg"
-    gen = imageio_ffmpeg.write_frames(
-        str(path),
-        (WIDTH, HEIGHT),
-        fps=fps,
-        codec="libx265",
-        pix_fmt_in="bgr24",
-        pix_fmt_out="yuv420p" if depth == "8bit" else "yuv420p10le",
-        output_params=[
+    _encoded(
+        path,
+        images,
+        fps,
+        "libx265",
+        "yuv420p" if depth == "8bit" else "yuv420p10le",
+        [
             *("-crf", str(crf), "-tag:v", "hvc1"),
             *(("-vf", HLG_FILTER) if hlg else ()),
             *("-x265-params", "log-level=error" + (HLG_X265_PARAMS if hlg else "")),
         ],
-        macro_block_size=16,
     )
-    gen.send(None)
-    for image in images:
-        gen.send(np.ascontiguousarray(image))
-    gen.close()
 
 
 def scores(clip: DegradedClip, xy_px: np.ndarray, flagged: np.ndarray) -> dict[str, dict[str, float]]:
