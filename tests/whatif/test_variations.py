@@ -136,7 +136,13 @@ def test_merge_and_best_rows():
         {"variations": {"a": 3}, "metrics": {"flight_time_s": 0.7, "jump_height_m": 0.2}},
     ]
     best = best_rows(rows)
-    assert best["flight_time_s"] == {"index": 1, "value": 0.7, "variations": {"a": 2}}  # first of ties
+    assert best["flight_time_s"] == {  # first of ties; no row warned, none passed over
+        "index": 1,
+        "value": 0.7,
+        "variations": {"a": 2},
+        "warnings": [],
+        "passed_over": 0,
+    }
     assert best["jump_height_m"]["index"] == 1
     assert "revolutions" not in best
 
