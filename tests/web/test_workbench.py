@@ -903,6 +903,12 @@ def test_compare_a_jump_with_its_what_if(page, api):
         for s in api.get("/simulations", params={"jump_id": STATE["jump_id"]}).json()["items"]
         if s["status"] == "succeeded" and s["model"] != "skater3d"  # a planar what-if: it has a ghost
     )
+    # the jumps' analyses come in 1.5 s late, after GET /compare's answer: the page, coming from the
+    # comparison of two jumps, must not show that comparison's two films beside this one's table
+    page.evaluate(
+        """() => { window.__fetch = window.fetch; window.fetch = async (...a) => { const r = await window.__fetch(...a);
+          if (String(a[0]).endsWith("/analysis")) await new Promise((done) => setTimeout(done, 1500)); return r; }; }"""
+    )
     page.goto("/#/compare")
     page.get_by_label(f"compare jump {STATE['jump_id']}").check()
     page.get_by_label(f"compare simulation {sim['id']}").check()
@@ -918,6 +924,7 @@ def test_compare_a_jump_with_its_what_if(page, api):
     )  # shown in cm/s
     page.locator("[data-testid=compare-sims]").wait_for()
     assert page.locator(".compare-frame").count() == 1  # the jump's film; the simulation has none
+    page.evaluate("() => { window.fetch = window.__fetch; }")
     page.wait_for_function("document.querySelector('.compare-frame canvas.frame').dataset.frame !== ''")
     # the simulation's figure beside the film and both ghosts in one picture, at take-off and 100 ms after
     curves = api.get("/compare", params={"jumps": STATE["jump_id"], "simulations": sim["id"]}).json()["curves"]

@@ -136,16 +136,21 @@ export function ComparePage({ query }) {
   const [models, setModels] = useState(null);
   useEffect(() => {
     if (ids.length + simIds.length < 2) return;
-    setResult(null); setError(null);
+    // answers to an earlier comparison that come in after this one was asked for are dropped: the
+    // films of the jumps compared before (two, say) must not replace this comparison's (one)
+    let current = true;
+    const keep = (set) => (value) => { if (current) set(value); };
+    setResult(null); setError(null); setItems([]);
     loadModels().then(setModels);
     const q = [ids.length ? `jumps=${ids.join(",")}` : "", simIds.length ? `simulations=${simIds.join(",")}` : ""];
-    get(`/compare?${q.filter(Boolean).join("&")}`).then(setResult).catch(setError);
+    get(`/compare?${q.filter(Boolean).join("&")}`).then(keep(setResult)).catch(keep(setError));
     Promise.all(ids.map(async (id) => {
       const [jump, markers, analysis] = await Promise.all([get(`/jumps/${id}`), get(`/jumps/${id}/markers`), get(`/jumps/${id}/analysis`)]);
       const data = markerFrames(markers, jump.clip.frames);
       const takeoff = analysis.metrics.takeoff_time_s;
       return { id, jump, data, analysis, takeoff, source: new FrameSource(id, jump.clip, Math.min(jump.clip.width, 480)) };
-    })).then(setItems).catch(setError);
+    })).then(keep(setItems)).catch(keep(setError));
+    return () => { current = false; };
   }, [query.get("jumps"), query.get("sims")]);
   const curves = result ? result.curves.filter(Boolean) : [];
   const com = useMemo(() => (curves.length ? joined(curves, "com_y") : null), [result]);
