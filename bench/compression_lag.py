@@ -188,15 +188,20 @@ def main() -> int:
                         flush=True,
                     )
                     parts.append(part)
+    print_table("LAG_TABLE", parts, args.out)
+    return 0
+
+
+def print_table(name: str, parts: list[dict[str, np.ndarray]], out: Path | None) -> None:
+    """The samples of ``parts`` joined (saved to ``out``, npz, where given) and their
+    :func:`lag_table`, printed as the Python of ``vision.compression``'s table ``name``."""
     rows = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
-    if args.out:
-        np.savez(args.out, **rows)
-    table = lag_table(rows)
-    print("LAG_TABLE = (")
-    for row in table:
+    if out:
+        np.savez(out, **rows)
+    print(f"{name} = (")
+    for row in lag_table(rows):
         print(f"    {tuple(row)},")
     print(")")
-    return 0
 
 
 if __name__ == "__main__":

@@ -36,7 +36,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.append(str(ROOT / "bench"))  # for compression_lag, after the packages (bench/sim.py is no sim)
 
-MIN_CELL_SAMPLES = 20
 NOISE = (2.0, 8.0)
 
 
@@ -104,31 +103,6 @@ def describe(part: dict[str, np.ndarray]) -> str:
     )
 
 
-def hevc_table(rows: dict[str, np.ndarray]) -> list[list[tuple[float, float] | None]]:
-    """Per cell of ``vision.compression.QP_EDGES`` (the frame's slice QP) x ``SPEED_EDGES``:
-    (median error along the path px, p99 of the error less that lag px); None under
-    ``MIN_CELL_SAMPLES`` samples."""
-    from vision.compression import QP_EDGES, SPEED_EDGES, cell_of
-
-    qp, speed = cell_of(QP_EDGES, rows["qp"]), cell_of(SPEED_EDGES, rows["speed"])
-    table: list[list[tuple[float, float] | None]] = []
-    for b in range(len(QP_EDGES) - 1):
-        table.append([])
-        for s in range(len(SPEED_EDGES) - 1):
-            cell = (qp == b) & (speed == s)
-            if cell.sum() < MIN_CELL_SAMPLES:
-                table[-1].append(None)
-                continue
-            lag = float(np.median(rows["along"][cell]))
-            spread = float(np.percentile(np.hypot(rows["along"][cell] - lag, rows["across"][cell]), 99))
-            print(
-                f"QP {QP_EDGES[b]}-{QP_EDGES[b + 1]}, {SPEED_EDGES[s]}-{SPEED_EDGES[s + 1]} px/frame: "
-                f"{int(cell.sum())} samples, lag {lag:+.2f} px, spread (p99) {spread:.2f} px"
-            )
-            table[-1].append((round(lag, 2), round(spread, 2)))
-    return table
-
-
 def held_out(folder: Path, seed: int, crfs: list[int], fps_list: list[int]) -> None:
     """Per clip of the held-out seed (the tests' 3; noise 8): the frames' median QP, the share of
     whole samples flagged and the samples more than 2 px off and unflagged, without the HEVC flag
@@ -171,6 +145,8 @@ def held_out(folder: Path, seed: int, crfs: list[int], fps_list: list[int]) -> N
 
 
 def main() -> int:
+    from compression_lag import print_table
+
     from jumplab_testing.degraded import render_scene
     from vision.compression import stream_bits_per_pixel
 
@@ -208,14 +184,7 @@ def main() -> int:
                             flush=True,
                         )
                         parts.append(part)
-    rows = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
-    if args.out:
-        np.savez(args.out, **rows)
-    table = hevc_table(rows)
-    print("HEVC_LAG_TABLE = (")
-    for row in table:
-        print(f"    {tuple(row)},")
-    print(")")
+    print_table("HEVC_LAG_TABLE", parts, args.out)  # the frame's slice QP in QP_EDGES' cells
     return 0
 
 

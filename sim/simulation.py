@@ -72,6 +72,7 @@ __all__ = [
     "TorqueDrive",
     "initial_state",
     "joint_angles",
+    "point_paths",
     "simulate",
     "in_parallel",
     "simulate_batch",
@@ -370,7 +371,13 @@ def _result(body: Body, model: DemModel, scheme: str, raw: RawRun, ground: Groun
 
 def contact_point_paths(model: DemModel, positions: np.ndarray, angles: np.ndarray) -> np.ndarray:
     """World positions (S, q, 2) of the contact points over the samples."""
-    seg, r = model.contact_seg, model.contact_r
+    return point_paths(model.contact_seg, model.contact_r, positions, angles)
+
+
+def point_paths(seg: np.ndarray, r: np.ndarray, positions: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """World positions (S, q, 2) m over the samples of the q points fixed at ``r`` (q, 2) m in the
+    frames of segments ``seg`` (q,), from the segments' ``positions`` (S, n, 2) m and ``angles``
+    (S, n) rad."""
     c, sn = np.cos(angles[:, seg]), np.sin(angles[:, seg])
     return np.stack(
         [positions[:, seg, 0] + c * r[:, 0] - sn * r[:, 1], positions[:, seg, 1] + sn * r[:, 0] + c * r[:, 1]], -1

@@ -64,6 +64,7 @@ from sim.simulation import (
     TorqueDrive,
     Wobble,
     joint_angles,
+    point_paths,
     simulate as simulate_state,
     simulate_batch,
 )
@@ -196,8 +197,7 @@ def row_decided(setup: Setup, duration_s: float, output_hz: float) -> StopRule:
             landed.append(landing_start)
         if pit is None:
             return True
-        pos, th = record["pos"][landed[0] :, seg], record["th"][landed[0] :, seg]
-        x = pos[..., 0] + np.cos(th) * r[:, 0] - np.sin(th) * r[:, 1]  # sim.simulation.contact_point_paths
+        x = point_paths(seg, r, record["pos"][landed[0] :], record["th"][landed[0] :])[..., 0]
         mark = float(x[record["cf"][landed[0] :, :, 1] > 0.0].min())
         return mark < pit or bool((x[-1] >= mark + MARK_CLEARANCE_M).all())
 
